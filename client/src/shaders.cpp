@@ -26,9 +26,13 @@ vec3 shade(vec3 n, vec3 l, vec3 e, vec3 kd, vec3 ks) {
 )glsl";
 
 // Each DP is an instanced rectangle [-lambda_u, lambda_u] x [-lambda_v, lambda_v]
-// in its tangent plane. Light and eye vectors are taken in the DP's local frame
-// at the corners; both are affine in (u, v), so interpolating and
-// renormalising per pixel is exact on the rectangle.
+// in its tangent plane. The rectangle is only the footprint: each fragment
+// casts its view ray onto the DP's osculating paraboloid
+// z = (k_u u^2 + k_v v^2) / 2 and shades and depth-tests the point it hits.
+// Tangent-plane depths would hand every pixel of a convex region to the DP
+// whose plane stands farthest above the surface (the one farthest away), and
+// rays that miss the paraboloid are what the rectangle overhangs past the
+// surface's silhouette.
 const char* const dp_vertex = R"glsl(
 layout(location = 0) in vec3 a_position;
 layout(location = 1) in vec3 a_normal;
@@ -40,9 +44,15 @@ layout(location = 6) in vec3 a_diffuse;
 layout(location = 7) in vec3 a_specular;
 uniform mat4 u_view_projection;
 uniform int u_map_count;
-out vec2 v_map;      // (U, V) = k_u (u, v): map space (Lemma 1)
-out vec3 v_to_light; // local frame
+out vec2 v_uv;       // tangent-plane coordinates of the rectangle point
+out vec3 v_to_light; // local frame, from the rectangle point
 out vec3 v_to_eye;
+out vec4 v_clip;     // clip position of the rectangle point
+flat out vec4 v_clip_u; // clip-space images of the frame's axes (directions)
+flat out vec4 v_clip_v;
+flat out vec4 v_clip_n;
+flat out vec2 v_k;
+flat out float v_map_scale; // k_u, or 0 for a flat DP
 flat out float v_rho;
 flat out float v_layer;
 flat out vec3 v_kd;
@@ -55,6 +65,11 @@ void main() {
   vec2 uv = corner * a_half_width;
   vec3 world = a_position + uv.x * a_dir_u + uv.y * a_dir_v;
   gl_Position = u_view_projection * vec4(world, 1.0);
+  v_clip = gl_Position;
+  v_clip_u = u_view_projection * vec4(a_dir_u, 0.0);
+  v_clip_v = u_view_projection * vec4(a_dir_v, 0.0);
+  v_clip_n = u_view_projection * vec4(a_normal, 0.0);
+  v_uv = uv;
   mat3 to_local = transpose(mat3(a_dir_u, a_dir_v, a_normal));
   v_to_light = to_local * (u_light - world);
   v_to_eye = to_local * (u_eye - world);
@@ -62,8 +77,9 @@ void main() {
   // A DP whose normal turns by under a microradian across its rectangle is flat:
   // it sits at the map centre (normal e_z for every rho), and rho = k_v / k_u is never 0 / 0.
   bool flat_dp = abs(k_u) * max(a_half_width.x, a_half_width.y) < 1e-6;
+  v_k = flat_dp ? vec2(0.0) : a_curvature;
+  v_map_scale = flat_dp ? 0.0 : k_u;
   v_rho = flat_dp ? 1.0 : clamp(a_curvature.y / k_u, -1.0, 1.0);
-  v_map = flat_dp ? vec2(0.0) : k_u * uv;
   v_layer = round((v_rho + 1.0) * 0.5 * float(u_map_count - 1));
   v_kd = a_diffuse;
   v_ks = a_specular;
@@ -74,9 +90,15 @@ void main() {
 )glsl";
 
 const char* const dp_fragment = R"glsl(
-in vec2 v_map;
+in vec2 v_uv;
 in vec3 v_to_light;
 in vec3 v_to_eye;
+in vec4 v_clip;
+flat in vec4 v_clip_u;
+flat in vec4 v_clip_v;
+flat in vec4 v_clip_n;
+flat in vec2 v_k;
+flat in float v_map_scale;
 flat in float v_rho;
 flat in float v_layer;
 flat in vec3 v_kd;
@@ -89,6 +111,12 @@ layout(location = 0) out vec4 o_color;
 uniform sampler2DArray u_maps;
 uniform float u_map_extent; // a = sqrt(2 epsilon - epsilon^2)
 uniform int u_map_count;
+// Among overlapping DPs the one whose centre is nearest should win the depth
+// test: its paraboloid is the closest fit there. Every hit is pushed away from
+// the eye by this multiple of its paraboloid height |k_u| u^2 / 2 + |k_v| v^2 / 2,
+// which grows with the distance from the DP's centre and is far below the gap
+// between distinct sheets of the surface.
+const float k_depth_push = 4.0;
 
 float arcsin_ratio(float x) {
   x = clamp(x, -1.0, 1.0);
@@ -96,25 +124,43 @@ float arcsin_ratio(float x) {
   return abs(x) < 1e-3 ? 1.0 + x2 / 6.0 + 0.075 * x2 * x2 : asin(x) / x;
 }
 
-vec3 local_normal() {
+vec3 local_normal(vec2 map) {
 #ifdef ANALYTIC
-  float d = length(v_map);
+  float d = length(map);
   if (d <= 0.0) return vec3(0.0, 0.0, 1.0);
-  float w = (v_map.x * v_map.x + v_rho * v_map.y * v_map.y) / d;
+  float w = (map.x * map.x + v_rho * map.y * map.y) / d;
   float A = arcsin_ratio(w);
-  return normalize(vec3(-A * v_map.x, -A * v_rho * v_map.y, 1.0));
+  return normalize(vec3(-A * map.x, -A * v_rho * map.y, 1.0));
 #else
   // Addressing as documented in normal_maps.hpp: U linear, V compressed.
   float layer_rho = -1.0 + 2.0 * v_layer / float(u_map_count - 1);
-  float q = v_map.y / (abs(v_map.y) + u_map_extent);
-  vec3 tc = vec3(0.5 + 0.5 * v_map.x / u_map_extent, 0.5 + 0.5 * q * (1.0 + abs(layer_rho)), v_layer);
+  float q = map.y / (abs(map.y) + u_map_extent);
+  vec3 tc = vec3(0.5 + 0.5 * map.x / u_map_extent, 0.5 + 0.5 * q * (1.0 + abs(layer_rho)), v_layer);
   return safe_normalize(texture(u_maps, tc).xyz * 2.0 - 1.0);
 #endif
 }
 
 void main() {
-  vec3 n = local_normal();
-  o_color = vec4(shade(n, safe_normalize(v_to_light), safe_normalize(v_to_eye), v_kd, v_ks), 1.0);
+  // The ray through this fragment, from the rectangle point q along unit d
+  // (away from the eye): q + s d meets the paraboloid where
+  // a s^2 + b s + c = 0. The root nearest s = 0, in the cancellation-free
+  // form, is the visible hit; no real root means the ray passes outside the
+  // paraboloid's silhouette.
+  vec3 d = -safe_normalize(v_to_eye);
+  float a = 0.5 * (v_k.x * d.x * d.x + v_k.y * d.y * d.y);
+  float b = v_k.x * v_uv.x * d.x + v_k.y * v_uv.y * d.y - d.z;
+  float c = 0.5 * dot(v_k, v_uv * v_uv);
+  float disc = b * b - 4.0 * a * c;
+  if (disc < 0.0) discard;
+  float den = b + (b >= 0.0 ? 1.0 : -1.0) * sqrt(disc);
+  float s = den != 0.0 ? -2.0 * c / den : 0.0;
+  vec3 hit = vec3(v_uv, 0.0) + s * d;
+  vec3 n = local_normal(v_map_scale * hit.xy);
+  float facing = v_to_eye.z >= 0.0 ? 1.0 : -1.0;
+  float push = k_depth_push * 0.5 * dot(abs(v_k), hit.xy * hit.xy);
+  vec4 clip = v_clip + (s * d.x) * v_clip_u + (s * d.y) * v_clip_v + (hit.z - facing * push) * v_clip_n;
+  gl_FragDepth = clamp(0.5 + 0.5 * clip.z / clip.w, 0.0, 1.0);
+  o_color = vec4(shade(n, safe_normalize(v_to_light - s * d), safe_normalize(v_to_eye - s * d), v_kd, v_ks), 1.0);
 #ifdef WRITE_NORMALS
   o_normal = vec4(normalize(v_frame * n), 1.0);
 #endif

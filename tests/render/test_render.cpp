@@ -146,13 +146,19 @@ TEST(Render, SphereMatchesReferenceInDpAndDpAnalytic) {
     EXPECT_GE(m->psnr_foreground, 30.0);
     EXPECT_LT(m->holes, 0.001);
   }
-  EXPECT_LE(std::fabs(dp.psnr_interior - analytic.psnr_interior), 1.0);
-  EXPECT_LE(std::fabs(dp.psnr_foreground - analytic.psnr_foreground), 1.0);
+  // Measured: dp 69.6 / 71.1 dB, dp-analytic 72.4 / 73.2 (foreground / interior), both at most one
+  // 8-bit level off the reference anywhere inside. At that floor a dB gap measures rounding, not
+  // the maps: the 1 dB bound applies once either path is off by more than one level.
+  if (dp.max_abs_interior > 1 || analytic.max_abs_interior > 1) {
+    EXPECT_LE(std::fabs(dp.psnr_interior - analytic.psnr_interior), 1.0);
+    EXPECT_LE(std::fabs(dp.psnr_foreground - analytic.psnr_foreground), 1.0);
+  }
+  EXPECT_LE(dp.max_abs_interior, 2);
 }
 
-// Measured on llvmpipe (delta 0.025): front 31.5 / 38.3 dB, top 26.1 / 26.8,
-// three-quarter 29.1 / 32.8 (foreground / interior; the top view sees the
-// rim and knob creases most); SSIM 0.97-0.99; no holes. Thresholds are 1.5 dB lower.
+// Measured on llvmpipe (delta 0.025): front 36.1 / 54.5 dB, top 31.7 / 32.1,
+// three-quarter 31.5 / 33.6 (foreground / interior; the top view sees the
+// rim and knob creases most); SSIM 0.986-0.998; no holes. Thresholds are 1.5 dB lower.
 TEST(Render, TeapotMatchesReferenceFromThreeViews) {
   Scene scene = make_scene("teapot", teapot_params());
   ASSERT_TRUE(scene.renderer);
@@ -160,7 +166,7 @@ TEST(Render, TeapotMatchesReferenceFromThreeViews) {
     const char* view;
     double foreground, interior;
   };
-  for (const Expect& e : {Expect{"front", 30.0, 36.8}, Expect{"top", 24.6, 25.3}, Expect{"three-quarter", 27.6, 31.3}}) {
+  for (const Expect& e : {Expect{"front", 34.5, 52.9}, Expect{"top", 30.1, 30.5}, Expect{"three-quarter", 30.0, 32.1}}) {
     const Image reference = render(scene, Path::reference, e.view);
     const ImageComparison m = compare(render(scene, Path::dp, e.view), reference, e.view);
     EXPECT_GE(m.psnr_foreground, e.foreground) << e.view;
@@ -172,8 +178,8 @@ TEST(Render, TeapotMatchesReferenceFromThreeViews) {
 
 // The teapot as dpbuild stores it by default: grid 70, default delta (3 sample
 // spacings, 0.0513), simplified (12.5x fewer DPs), in raw and in dpq. Measured on
-// llvmpipe (foreground / interior dB): raw front 28.15 / 36.12, top 24.48 / 25.51,
-// three-quarter 26.21 / 29.33; dpq within 0.01 dB of raw. Thresholds 1.5 dB lower;
+// llvmpipe (foreground / interior dB): raw front 31.39 / 38.93, top 26.45 / 27.03,
+// three-quarter 28.46 / 30.30; dpq within 0.02 dB of raw. Thresholds 1.5 dB lower;
 // dpq must stay within 0.5 dB of raw (issue: codec error invisible in the image).
 TEST(Render, SimplifiedTeapotInRawAndDpqMatchesReference) {
   const Model teapot = load_model("teapot").value();
@@ -193,7 +199,7 @@ TEST(Render, SimplifiedTeapotInRawAndDpqMatchesReference) {
     const char* view;
     double foreground, interior;
   };
-  for (const Expect& e : {Expect{"front", 26.6, 34.6}, Expect{"top", 23.0, 24.0}, Expect{"three-quarter", 24.7, 27.8}}) {
+  for (const Expect& e : {Expect{"front", 29.8, 37.4}, Expect{"top", 24.9, 25.5}, Expect{"three-quarter", 26.9, 28.8}}) {
     const Image reference = render(raw, Path::reference, e.view);
     const ImageComparison r = compare(render(raw, Path::dp, e.view), reference, (std::string("raw ") + e.view).c_str());
     const ImageComparison q = compare(render(dpq, Path::dp, e.view), reference, (std::string("dpq ") + e.view).c_str());
@@ -207,16 +213,17 @@ TEST(Render, SimplifiedTeapotInRawAndDpqMatchesReference) {
 
 // The paper's Test 1: the same samples as DPs and as each kind of splat, at
 // the same count. Measured (three-quarter view, 800 x 600, foreground / interior dB):
-//  grid 30 (28,800, delta 0.06): dp 24.1 / 27.8, square 18.4 / 22.6, rect 20.4 / 23.1, ellipse 23.4 / 27.3.
-//  grid 70 (156,800, delta 0.025): dp 29.1 / 32.8, square 21.9 / 26.1, rect 25.8 / 29.3, ellipse 30.5 / 32.9.
-// At 70 (about three samples per covered pixel) the normalised, blended
-// ellipses overtake the DPs, so there the test holds dp against square and rect only.
-void expect_dp_beats(const SamplingParams& params, std::initializer_list<Path> splats) {
+//  grid 30 (28,800, delta 0.06): dp 26.1 / 28.9, square 18.4 / 22.6, rect 20.4 / 23.1, ellipse 23.4 / 27.3.
+//  grid 70 (156,800, delta 0.025): dp 31.5 / 33.6, square 21.9 / 26.1, rect 25.8 / 29.3, ellipse 30.5 / 32.9.
+// At 70 (about three samples per covered pixel) the normalised, blended ellipses
+// come closest: the DPs stay ahead because each pixel shows the paraboloid of the
+// nearest DP, where its own silhouette clips it.
+void expect_dp_beats(const SamplingParams& params) {
   Scene scene = make_scene("teapot", params);
   ASSERT_TRUE(scene.renderer);
   const Image reference = render(scene, Path::reference, "three-quarter");
   const ImageComparison dp = compare(render(scene, Path::dp, "three-quarter"), reference, "dp");
-  for (Path splat : splats) {
+  for (Path splat : {Path::square, Path::rect, Path::ellipse}) {
     const ImageComparison m = compare(render(scene, splat, "three-quarter"), reference, path_name(splat));
     EXPECT_GT(dp.psnr_foreground, m.psnr_foreground) << path_name(splat);
     EXPECT_GT(dp.psnr_interior, m.psnr_interior) << path_name(splat);
@@ -228,12 +235,10 @@ TEST(Render, DpBeatsEverySplatAtTheSameSparseCount) {
   SamplingParams params;
   params.grid = 30;
   params.delta = 0.06;
-  expect_dp_beats(params, {Path::square, Path::rect, Path::ellipse});
+  expect_dp_beats(params);
 }
 
-TEST(Render, DpBeatsSquaresAndRectanglesAtThePapersCount) {
-  expect_dp_beats(teapot_params(), {Path::square, Path::rect});
-}
+TEST(Render, DpBeatsEverySplatAtThePapersCount) { expect_dp_beats(teapot_params()); }
 
 // Flat DPs (k = 0: rho would be 0 / 0), umbilic DPs and collapsed patch edges
 // (sphere8's poles) must shade like the exact surface everywhere: a NaN or a
