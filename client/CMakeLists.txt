@@ -16,6 +16,7 @@ target_include_directories(dp_client PUBLIC include)
 target_link_libraries(dp_client PUBLIC dp_common PRIVATE PkgConfig::STB)
 
 add_library(dp_render STATIC
+  src/frame_timing.cpp
   src/gl_context.cpp
   src/renderer.cpp
   src/shaders.cpp

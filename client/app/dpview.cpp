@@ -6,6 +6,7 @@
 #include <dp/model_io.hpp>
 #include <dp/net/endpoint.hpp>
 #include <dp/net/receiver.hpp>
+#include <dp/render/frame_timing.hpp>
 #include <dp/render/gl_context.hpp>
 #include <dp/render/image.hpp>
 #include <dp/render/reference_mesh.hpp>
@@ -50,12 +51,6 @@ std::optional<glm::dvec3> parse_vec3(const std::string& text) {
   if (std::sscanf(text.c_str(), "%lf,%lf,%lf%c", &v.x, &v.y, &v.z, &tail) != 3) return std::nullopt;
   if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z)) return std::nullopt;
   return v;
-}
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
 }
 
 // Near and far planes that bracket the box's bounding sphere from the eye.
@@ -370,8 +365,7 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "dpview: connection to %s lost (%s); reconnecting\n", o.connect.c_str(),
                      rstats.losses[losses_reported].c_str());
     }
-    const double turn = moving_light ? glm::radians(10.0) * frame : 0.0;
-    settings.light_position = fixed_light ? glm::vec3(*fixed_light) : default_light_position(camera, turn);
+    settings.light_position = fixed_light ? glm::vec3(*fixed_light) : frame_light_position(camera, frame, moving_light);
     Result<FrameStats> stats = renderer.draw(camera, settings, width, height);
     if (!stats) return fail(stats.error());
     last = stats.value();
