@@ -9,7 +9,8 @@
 
 namespace dp {
 
-Result<StoreContents> build_store_contents(const SampledModel& sampled, const std::string& model_name, Codec codec) {
+Result<StoreContents> build_store_contents(const SampledModel& sampled, const std::string& model_name, Codec codec,
+                                           const DpqErrorBounds& dpq_bounds) {
   if (model_name.size() >= k_store_model_name_bytes)
     return make_error(ErrorCode::invalid_argument, "model name '" + model_name + "' is longer than 63 bytes");
   if (sampled.patch_first.empty() || sampled.patch_first.back() != sampled.dps.size())
@@ -29,7 +30,7 @@ Result<StoreContents> build_store_contents(const SampledModel& sampled, const st
       h.bounds_max = glm::max(h.bounds_max, glm::dvec3(dp.position));
     }
   }
-  if (codec == Codec::dpq) h.dpq = dpq_params_for(std::max(glm::length(h.bounds_max - h.bounds_min), 1e-30));
+  if (codec == Codec::dpq) h.dpq = dpq_params_for(std::max(glm::length(h.bounds_max - h.bounds_min), 1e-30), dpq_bounds);
   std::vector<DifferentialPoint> decoded;
   for (std::uint32_t p = 0; p + 1 < sampled.patch_first.size(); ++p) {
     const std::span<const DifferentialPoint> dps(sampled.dps.data() + sampled.patch_first[p],

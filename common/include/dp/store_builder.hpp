@@ -2,6 +2,7 @@
 // with the chosen codec.
 #pragma once
 
+#include <dp/codec_dpq.hpp>
 #include <dp/sampling.hpp>
 #include <dp/store.hpp>
 
@@ -9,6 +10,8 @@
 
 namespace dp {
 
-Result<StoreContents> build_store_contents(const SampledModel& sampled, const std::string& model_name, Codec codec);
+// dpq_bounds: the error bounds of a dpq store (the default is what dpbuild writes).
+Result<StoreContents> build_store_contents(const SampledModel& sampled, const std::string& model_name, Codec codec,
+                                           const DpqErrorBounds& dpq_bounds = {});
 
 } // namespace dp
