@@ -1,7 +1,10 @@
 // dpbench: the codec table. For each model: bytes per DP of raw, dpq, draco
 // and meshopt on the same DPs at the same error bounds, encode and decode
 // speed (M DPs/s, one thread) and the measured maximum errors; then dpq's
-// size per coding order. Prints Markdown.
+// size per coding order. Prints Markdown. With --paper, the paper's tables
+// instead (dpbench_paper.hpp).
+#include "dpbench_paper.hpp"
+
 #include <dp/codec.hpp>
 #include <dp/compare.hpp>
 #include <dp/model_io.hpp>
@@ -94,12 +97,33 @@ Row measure(const dp::SampledModel& s, dp::Codec codec, double min_seconds) {
 } // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Bytes per DP, speed and errors of every codec on the shipped models (Markdown)."};
+  CLI::App app{"Without --paper: bytes per DP, speed and errors of every codec on the shipped models (Markdown on stdout).\n"
+               "With --paper: the paper's Table 1 and Table 2 and an error-against-time sweep, rendered headless at\n"
+               "800 x 600, as CSV, JSON, PNG plots (gnuplot) and summary.md in --out (progress on stderr)."};
   double min_seconds = 0.3;
   bool quick = false;
   app.add_option("--min-seconds", min_seconds, "minimum decode timing per row")->capture_default_str();
   app.add_flag("--quick", quick, "small grids only (a smoke run)");
+  bool paper = false;
+  dp::bench::PaperOptions paper_options;
+  CLI::Option* paper_flag = app.add_flag("--paper", paper, "the paper's tables instead of the codec table (under two "
+                                                           "minutes with --quick)");
+  app.add_option("--out", paper_options.out, "with --paper: output folder (default bench/results, with --quick bench/results/quick)")
+      ->needs(paper_flag);
+  app.add_option("--frames", paper_options.frames, "with --paper: frames per timed render, their median reported "
+                                                   "(default 5, with --quick 3)")
+      ->needs(paper_flag)->check(CLI::Range(1, 1000));
   CLI11_PARSE(app, argc, argv);
+  if (paper) {
+    paper_options.quick = quick;
+    paper_options.command_line = argv[0];
+    for (int i = 1; i < argc; ++i) paper_options.command_line += std::string(" ") + argv[i];
+    if (dp::Status s = dp::bench::run_paper(paper_options); !s) {
+      std::fprintf(stderr, "dpbench: error: %s\n", s.error().describe().c_str());
+      return 1;
+    }
+    return 0;
+  }
 
   const dp::Model teapot = dp::builtin_model("teapot").value();
   const dp::Model warped = dp::warp_model(teapot, 1);
