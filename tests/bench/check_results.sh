@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Runs `scripts/bench --quick` into a temporary folder and checks its output:
+# Runs `dpbench --paper --quick` into a temporary folder and checks its output:
 # every CSV has one row per setting of the quick run, every row as many cells as
 # the header, no empty or non-finite cell, and the plots and summary exist.
 # A check of the results' shape, not of their speed.
@@ -9,11 +9,11 @@ root=$(cd "$(dirname "$0")/../.." && pwd)
 build=$(cd "${1:-$root/build}" && pwd)
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
-"$root/scripts/bench" --quick --build "$build" --out "$out"
+"$build/bin/dpbench" --paper --quick --out "$out"
 
 fail=0
 # expect FILE ROWS: the quick run's settings (3 models x 2; dp + 3 splat paths; 3 splat paths;
-# 2 epsilons x 5 paths).
+# 2 epsilons x 5 paths; 3 dpq bounds x 5 paths).
 expect() {
   local f=$out/$1 rows=$2
   [ -s "$f" ] || { echo "FAIL $1: missing or empty"; fail=1; return; }
@@ -31,11 +31,12 @@ expect table1.csv 6
 expect table2_test1.csv 4
 expect table2_test2.csv 3
 expect sweep.csv 10
+expect sweep_dpq.csv 15
 # Test 2 stops at the first density that reaches dp, so its row count varies; each (path, grid) once.
 expect table2_steps.csv -1
 dups=$(tail -n +2 "$out/table2_steps.csv" | cut -d, -f1,2 | sort | uniq -d)
 [ -z "$dups" ] || { echo "FAIL table2_steps.csv: repeated settings: $dups"; fail=1; }
-for f in sweep_time.png sweep_bytes.png summary.md run.json; do
+for f in sweep_time.png sweep_bytes.png sweep_dpq.png sweep.gp summary.md run.json; do
   [ -s "$out/$f" ] || { echo "FAIL $f: missing or empty"; fail=1; }
 done
 [ $fail = 0 ] && echo "bench results: all checks passed"
