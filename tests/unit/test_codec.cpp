@@ -169,15 +169,62 @@ TEST(Decoders, DpqNamedErrors) {
   std::vector<std::uint8_t> p = payload;
   p[0] = 9;
   EXPECT_EQ(code_of(p), ErrorCode::unsupported_version);
-  p = payload, p[3] = 1;
-  EXPECT_EQ(code_of(p), ErrorCode::corrupt);
+  p = payload, p[0] = 1;
+  EXPECT_EQ(code_of(p), ErrorCode::unsupported_version) << "format 1 payloads are not read as format 2";
+  p = payload, p[3] = 0x80;
+  EXPECT_EQ(code_of(p), ErrorCode::corrupt) << "unknown predictor bits";
   p = payload, p.push_back(0);
   EXPECT_EQ(code_of(p), ErrorCode::corrupt) << "trailing bytes";
   p = payload, p.resize(p.size() - 3);
   EXPECT_NE(code_of(p), ErrorCode::ok);
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  p = payload, std::memcpy(p.data() + 8, &nan, 4);
+  p = payload, std::memcpy(p.data() + 12, &nan, 4);
   EXPECT_EQ(code_of(p), ErrorCode::non_finite);
+}
+
+std::uint32_t row_stride(const std::vector<std::uint8_t>& payload) {
+  std::uint32_t stride;
+  std::memcpy(&stride, payload.data() + 8, 4);
+  return stride;
+}
+
+// A dense grid is coded row after row, each DP predicted from the row above
+// as well: well under a byte per DP on the B-spline surface.
+TEST(Dpq, DenseGridIsCodedInRows) {
+  const Chunk c = sample_chunk(builtin_model("geomdl_surface01").value(), 100, Codec::dpq, 0);
+  std::vector<std::uint8_t> payload;
+  const CompareStats st = round_trip(c, payload);
+  expect_within_bounds(st, c.header);
+  EXPECT_EQ(payload[1], std::uint8_t(DpqOrder::input));
+  EXPECT_EQ(row_stride(payload), 100u);
+  EXPECT_NE(payload[3], 0) << "a predictor using the row above";
+  EXPECT_LT(payload.size(), c.dps.size()) << "dense grid at " << double(payload.size()) / double(c.dps.size())
+                                          << " B/DP";
+}
+
+TEST(Decoders, DpqRefusesBadRowStride) {
+  const Chunk c = sample_chunk(builtin_model("teapot").value(), 12, Codec::dpq);
+  const std::vector<std::uint8_t> payload = encode_chunk_payload(c.header, c.dps).value();
+  ASSERT_EQ(row_stride(payload), 12u);
+  std::vector<DifferentialPoint> out(c.dps.size());
+  const auto with_stride = [&](std::uint32_t stride, std::uint8_t predictor) {
+    std::vector<std::uint8_t> p = payload;
+    std::memcpy(p.data() + 8, &stride, 4);
+    p[3] = predictor;
+    return decode_chunk_payload(c.header, p, out);
+  };
+  for (std::uint32_t stride : {1u, std::uint32_t(c.dps.size()), std::uint32_t(c.dps.size() + 1), 0xFFFFFFFFu}) {
+    const Status s = with_stride(stride, payload[3]);
+    ASSERT_FALSE(s.ok()) << "stride " << stride;
+    EXPECT_EQ(s.error().code, ErrorCode::corrupt);
+    EXPECT_NE(s.error().message.find("stride"), std::string::npos) << s.error().describe();
+  }
+  EXPECT_EQ(with_stride(0, 1).error().code, ErrorCode::corrupt) << "a predictor without rows";
+  // A well-formed but wrong stride decodes other DPs or fails, never to garbage.
+  for (std::uint32_t stride : {2u, 11u, 13u, 70u}) {
+    if (!with_stride(stride, payload[3]).ok()) continue;
+    for (const DifferentialPoint& dp : out) ASSERT_TRUE(is_finite(dp)) << "stride " << stride;
+  }
 }
 
 TEST(Decoders, ZstdFrameClaimingHugeSizeIsRefusedBeforeAllocating) {

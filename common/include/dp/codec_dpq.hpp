@@ -3,14 +3,20 @@
 // adaptive binary range coder.
 //
 // It sees DPs only (never the surface they came from) and treats a chunk as a
-// set: the encoder may reorder the DPs (sampling order, Morton order or a
-// nearest-neighbour chain, whichever codes smallest) and the decoder returns
-// them in the coded order.
+// set: the encoder may reorder the DPs (sampling order, with or without its
+// rows, Morton order or a nearest-neighbour chain, whichever codes smallest)
+// and the decoder returns them in the coded order.
 //
-// Prediction, per DP p from the previous decoded DP a (and the one before, b):
-//  - position, in a's frame (u, v, n): the tangent step is b->a's step carried
-//    over by the rotation n_b -> n_a; the height above a's tangent plane is
-//    a's osculating paraboloid (k_u x^2 + k_v y^2) / 2 at the decoded step.
+// Prediction, per DP p from its predecessor a, the previously decoded DP
+// (and the one before, b). When the chunk is a grid in sampling order the
+// encoder writes its row stride; then a row start's predecessor is the DP
+// above it (b the one above that), and the other DPs also see the row above
+// (u, ul, ur: up, up-left, up-right):
+//  - position, in a's frame (u, v, n): the tangent step is, per chunk, b->a's
+//    step carried over by the rotation n_b -> n_a, the central difference of
+//    the row above (ur - ul) / 2, or a least-noise linear predictor over 8
+//    grid neighbours; the height above a's tangent plane is a's osculating
+//    paraboloid (k_u x^2 + k_v y^2) / 2 at the decoded step.
 //    The residual is quantized per local axis with step position_step.
 //  - frame: a's frame tilted by a's shape operator along the decoded step and
 //    turned by 0-3 quarter turns about the normal (principal directions swap
@@ -21,7 +27,8 @@
 //    per-DP flag).
 //    Decoded frames are re-orthonormalised.
 //  - curvatures: a signed code, linear below curvature_floor (step
-//    floor / 64) and logarithmic above it (ratio 65/64), delta-coded.
+//    floor / 64) and logarithmic above it (ratio 65/64), predicted by a's
+//    code or, per chunk, by the same 8-neighbour predictor on the codes.
 //  - colours: an index into a per-chunk palette of (diffuse, specular) pairs.
 // Half-widths are not stored: the decoder recomputes them with half_width().
 // Encoder and decoder run the same prediction code on the same decoded
@@ -35,11 +42,16 @@
 //  - curvature: |k' - k| <= max(|k|, curvature_floor) / 128
 //  - colours: exact
 //
-// Payload, little-endian (format 1):
-//   u8 format = 1, u8 order (informational), u8 entropy = 0, u8 zero
-//   u32 dp_count, f32 position[3], normal[3], dir_u[3] of the first DP (exact)
+// Payload, little-endian (format 2; format 1 had no predictor and stride and
+// used one context model per stream):
+//   u8 format = 2, u8 order (informational), u8 entropy = 0, u8 predictor
+//   (step and curvature predictor bits, 0 without a stride)
+//   u32 dp_count, u32 row stride (0: none, else 2 <= stride < dp_count)
+//   f32 position[3], normal[3], dir_u[3] of the first DP (exact)
 //   u16 palette_count (1..dp_count, 0 only when dp_count = 0), 6 bytes each
-//   the range-coded residual streams, to the end of the payload
+//   the range-coded residual streams, to the end of the payload; a residual's
+//   context is the size of its predecessor's (and with a stride, of the one
+//   above it) in the same stream
 #pragma once
 
 #include <dp/differential_point.hpp>
@@ -51,7 +63,7 @@
 
 namespace dp {
 
-inline constexpr std::uint8_t k_dpq_format = 1;
+inline constexpr std::uint8_t k_dpq_format = 2;
 
 // Quantization parameters of a store (kept in its header).
 struct DpqParams {
