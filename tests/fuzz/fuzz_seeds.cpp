@@ -17,7 +17,7 @@ int main(int argc, char** argv) {
   int written = 0;
   const dp::Codec codecs[] = {dp::Codec::raw, dp::Codec::dpq, dp::Codec::meshopt};
   for (const char* model : {"teapot", "sphere8", "geomdl_surface01"})
-    for (int grid : {2, 5, 9})
+    for (int grid : {2, 5, 9, 30}) // 30: dense enough for dpq's row predictors
       for (int c = 0; c < 3; ++c) {
         dp::SamplingParams params;
         params.grid = grid;
@@ -51,5 +51,5 @@ int main(int argc, char** argv) {
         written += f.good() ? 1 : 0;
       }
   std::printf("dp_fuzz_seeds: %d seeds in %s\n", written, argv[1]);
-  return written == 27 ? 0 : 1;
+  return written == 36 ? 0 : 1;
 }
