@@ -55,18 +55,35 @@ dvec3 rotate_between(const dvec3& a, const dvec3& b, const dvec3& x) {
 
 dvec3 normalized(const dvec3& v) { return v / std::sqrt(glm::dot(v, v)); }
 
+// ratio^e = high[e / 256] * low[e % 256], both tables by repeated
+// multiplication (relative error below 1e-13, against the 1/128 bound): two
+// table reads per curvature instead of a power per decoded DP.
+struct CurvaturePowers {
+  std::array<double, 256> low, high;
+};
+
+const CurvaturePowers& curvature_powers() {
+  static const CurvaturePowers powers = [] {
+    CurvaturePowers p;
+    p.low[0] = p.high[0] = 1.0;
+    for (std::size_t j = 1; j < 256; ++j) p.low[j] = p.low[j - 1] * k_curvature_ratio;
+    const double step = p.low[255] * k_curvature_ratio;
+    for (std::size_t j = 1; j < 256; ++j) p.high[j] = p.high[j - 1] * step; // inf past the double range
+    return p;
+  }();
+  return powers;
+}
+
 double curvature_from_code(std::int32_t code, double floor) {
+  static_assert(k_max_curvature_code - k_linear_codes < 256 * 256);
   const std::int32_t mag = code < 0 ? -code : code;
   double k;
   if (mag <= k_linear_codes) {
     k = double(mag) * floor / double(k_linear_codes);
   } else {
-    double power = 1.0, base = k_curvature_ratio;
-    for (std::int32_t e = mag - k_linear_codes; e != 0; e >>= 1) {
-      if (e & 1) power *= base;
-      base *= base;
-    }
-    k = floor * power;
+    const CurvaturePowers& p = curvature_powers();
+    const std::size_t e = std::size_t(mag - k_linear_codes);
+    k = floor * (p.high[e >> 8] * p.low[e & 255]);
   }
   return code < 0 ? -k : k;
 }
