@@ -1,7 +1,8 @@
 # dpserve: the Asio TCP server over read-only stores. dp_server holds all of
 # it but main(), so the stream tests can run a server in-process.
 add_library(dp_server STATIC
-  catalog.cpp chunk_scheduler.cpp connection.cpp connection_manager.cpp request_handler.cpp server.cpp)
+  catalog.cpp chunk_scheduler.cpp connection.cpp connection_manager.cpp request_handler.cpp server.cpp
+  session_machine.cpp)
 target_include_directories(dp_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dp_server PUBLIC dp_protocol asio)
 

@@ -10,9 +10,6 @@ using namespace protocol;
 
 namespace {
 
-// Client messages are small: a short read buffer, grown only for a large frame.
-constexpr std::size_t k_read_size = 16 * 1024;
-
 std::string endpoint_text(const asio::ip::tcp::socket& socket) {
   std::error_code ec;
   const asio::ip::tcp::endpoint e = socket.remote_endpoint(ec);
@@ -31,8 +28,8 @@ void Connection::Batch::clear() {
 
 Connection::Connection(asio::ip::tcp::socket socket, std::uint64_t id, ConnectionManager& manager,
                        const RequestHandler& handler, const Limits& limits, const Log& log)
-    : socket_(std::move(socket)), timer_(socket_.get_executor()), id_(id), manager_(manager), handler_(handler),
-      limits_(limits), log_(log), peer_(endpoint_text(socket_)), reader_(limits.max_frame_bytes, k_read_size),
+    : socket_(std::move(socket)), timer_(socket_.get_executor()), id_(id), manager_(manager),
+      limits_(limits), log_(log), peer_(endpoint_text(socket_)), machine_(handler, limits),
       started_(Clock::now()), last_activity_(started_) {}
 
 void Connection::start() {
@@ -56,7 +53,7 @@ void Connection::stop(Refusal code, std::string why) {
 }
 
 void Connection::read() {
-  const std::span<std::uint8_t> space = reader_.writable();
+  const std::span<std::uint8_t> space = machine_.writable();
   socket_.async_read_some(asio::buffer(space.data(), space.size()),
                           [self = shared_from_this()](std::error_code ec, std::size_t n) { self->on_read(ec, n); });
 }
@@ -68,30 +65,15 @@ void Connection::on_read(std::error_code ec, std::size_t bytes) {
     return close(ec == asio::error::eof ? "client closed the connection" : "read error: " + ec.message());
   }
   last_activity_ = Clock::now();
-  session_.bytes_received += bytes;
-  reader_.commit(bytes);
-  handle_frames();
+  if (!closing_) {
+    Reply reply;
+    machine_.received(bytes, reply);
+    apply(reply);
+  }
   write();
   if (closing_ || closed_) return;
   if (pending_bytes_ > limits_.max_in_flight_bytes) read_paused_ = true;
   else read();
-}
-
-void Connection::handle_frames() {
-  while (!closing_) {
-    Result<FrameScan> scan = reader_.next();
-    Reply reply;
-    if (!scan) {
-      handler_.bad_frame(scan.error(), reply);
-    } else if (!scan.value().complete) {
-      return;
-    } else if (Result<Message> message = decode_message(scan.value().frame); !message) {
-      handler_.bad_frame(message.error(), reply);
-    } else {
-      handler_.handle(session_, message.value(), reply);
-    }
-    apply(reply);
-  }
 }
 
 void Connection::apply(Reply& reply) {
@@ -112,7 +94,7 @@ void Connection::write() {
     batch_.frames.push_back(std::move(pending_.front()));
     pending_.pop_front();
   }
-  if (!closing_ && session_.phase == Phase::open && pending_.empty()) add_chunk_pieces();
+  if (!closing_ && pending_.empty()) add_chunk_pieces();
   if (batch_.buffers.empty()) {
     if (closing_) close(*closing_);
     return;
@@ -123,46 +105,32 @@ void Connection::write() {
 }
 
 void Connection::add_chunk_pieces() {
-  ChunkScheduler& scheduler = *session_.scheduler;
   while (batch_.bytes < limits_.max_in_flight_bytes) {
-    if (!current_chunk_) {
-      if (session_.view_done_due && scheduler.needed_remaining() == 0) {
-        SharedFrame done = make_frame(ViewDone{*session_.view_done_due, scheduler.handed_out()});
-        session_.view_done_due.reset();
-        batch_.bytes += done->size();
-        batch_.buffers.push_back(asio::buffer(*done));
-        batch_.frames.push_back(std::move(done));
-      }
-      current_chunk_ = scheduler.next();
-      if (!current_chunk_) return;
-      current_offset_ = 0;
-      // A damaged chunk is not sent: the client would only find the
-      // mismatch after receiving it all, and retry forever. The rest of the
-      // model still streams; the client sees the chunk never arrive.
-      if (Status intact = session_.model->chunk_intact(*current_chunk_); !intact) {
-        log_("session " + std::to_string(id_) + " model " + session_.model->summary.name + ": " +
-             intact.error().describe() + ", not sent");
-        current_chunk_.reset();
-        continue;
-      }
+    Output out = machine_.next_output();
+    if (std::holds_alternative<std::monostate>(out)) return;
+    if (const DamagedChunk* damaged = std::get_if<DamagedChunk>(&out)) {
+      log_("session " + std::to_string(id_) + " model " + machine_.session().model->summary.name + ": " +
+           damaged->error.describe() + ", not sent");
+      continue;
     }
-    const std::span<const std::uint8_t> payload = session_.model->payload(*current_chunk_);
-    const std::size_t n = std::min<std::uint64_t>(session_.piece_bytes, payload.size() - current_offset_);
+    if (SharedFrame* frame = std::get_if<SharedFrame>(&out)) {
+      batch_.bytes += (*frame)->size();
+      batch_.buffers.push_back(asio::buffer(**frame));
+      batch_.frames.push_back(std::move(*frame));
+      continue;
+    }
+    const ChunkPiece& c = std::get<ChunkPiece>(out);
     PieceFrame& p = batch_.pieces.emplace_back();
-    p.piece = payload.subspan(current_offset_, n);
-    p.fields = encode_chunk_fields(Chunk{*current_chunk_, 0, payload.size(), current_offset_, p.piece});
+    p.piece = c.bytes;
+    p.last = c.last;
+    p.fields = encode_chunk_fields(Chunk{c.chunk, 0, c.total_bytes, c.offset, c.bytes});
     const std::span<const std::uint8_t> parts[] = {p.fields, p.piece};
     p.envelope = make_envelope(MessageType::chunk, parts);
     batch_.buffers.push_back(asio::buffer(p.envelope.header));
     batch_.buffers.push_back(asio::buffer(p.fields));
     batch_.buffers.push_back(asio::buffer(p.piece.data(), p.piece.size()));
     batch_.buffers.push_back(asio::buffer(p.envelope.trailer));
-    batch_.bytes += k_frame_overhead_bytes + p.fields.size() + n;
-    current_offset_ += n;
-    if (current_offset_ == payload.size()) {
-      p.last = true;
-      current_chunk_.reset();
-    }
+    batch_.bytes += k_frame_overhead_bytes + p.fields.size() + p.piece.size();
   }
 }
 
@@ -171,10 +139,11 @@ void Connection::on_write(std::error_code ec, std::size_t bytes) {
   if (closed_) return;
   if (ec) return close("write error: " + ec.message());
   last_activity_ = Clock::now();
-  session_.bytes_sent += bytes;
+  Session& session = machine_.session();
+  session.bytes_sent += bytes;
   for (const PieceFrame& p : batch_.pieces) {
-    if (limits_.release_sent_pages) session_.model->release_pages(p.piece);
-    session_.chunks_sent += p.last;
+    if (limits_.release_sent_pages) session.model->release_pages(p.piece);
+    session.chunks_sent += p.last;
   }
   batch_.clear();
   write();
@@ -201,9 +170,10 @@ void Connection::close(const std::string& why) {
   const double seconds = std::chrono::duration<double>(Clock::now() - started_).count();
   char duration[32];
   std::snprintf(duration, sizeof duration, "%.3f", seconds);
+  const Session& session = machine_.session();
   log_("session " + std::to_string(id_) + " peer " + peer_ + " model " +
-       (session_.model ? session_.model->summary.name : std::string("-")) + " chunks " +
-       std::to_string(session_.chunks_sent) + " bytes " + std::to_string(session_.bytes_sent) + " duration " +
+       (session.model ? session.model->summary.name : std::string("-")) + " chunks " +
+       std::to_string(session.chunks_sent) + " bytes " + std::to_string(session.bytes_sent) + " duration " +
        duration + " s ended: " + why);
   manager_.remove(shared_from_this());
 }

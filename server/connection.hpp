@@ -1,11 +1,12 @@
-// One client connection: owns its socket, its buffers and its session state;
+// One client connection: owns its socket, its buffers and its timer, and
+// drives its session's state machine (session_machine.hpp) with what it reads;
 // everything it does runs on its own strand, so it needs no locks. It lives as
 // long as an operation holds a shared_ptr to it (shared_from_this).
 #pragma once
 
 #include "limits.hpp"
 #include "request_handler.hpp"
-#include "session.hpp"
+#include "session_machine.hpp"
 
 #include <dp/protocol/frame.hpp>
 
@@ -56,7 +57,6 @@ private:
 
   void read();
   void on_read(std::error_code ec, std::size_t bytes);
-  void handle_frames();
   void apply(Reply& reply);
   void write();
   void add_chunk_pieces();
@@ -70,19 +70,15 @@ private:
   asio::steady_timer timer_;
   std::uint64_t id_;
   ConnectionManager& manager_;
-  const RequestHandler& handler_;
   const Limits& limits_;
   const Log& log_;
   std::string peer_;
-  protocol::FrameAssembler reader_;
-  Session session_;
+  SessionMachine machine_;
   std::deque<SharedFrame> pending_; // replies not yet in a write
   std::size_t pending_bytes_ = 0;
   bool read_paused_ = false; // until pending_ drains: a client that sends faster than it reads waits
   Batch batch_;                     // the write in flight
   bool writing_ = false;
-  std::optional<std::uint32_t> current_chunk_; // being sent piece by piece
-  std::uint64_t current_offset_ = 0;
   std::optional<std::string> closing_; // why, once the session is ending
   bool closed_ = false;
   Clock::time_point started_, last_activity_, close_deadline_;
