@@ -33,9 +33,10 @@ set_tests_properties(stream.dpserve PROPERTIES LABELS stream TIMEOUT 300)
 add_test(NAME stream.view COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stream/test_view_stream.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(stream.view PROPERTIES LABELS stream TIMEOUT 300)
 
-# A bounded libFuzzer run of the chunk decoders (clang build in build-fuzz/).
-add_test(NAME fuzz.chunk_decoder_60s COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz 60)
-set_tests_properties(fuzz.chunk_decoder_60s PROPERTIES LABELS "fuzz" TIMEOUT 1200)
+# Bounded libFuzzer runs of every fuzz target (clang build in build-fuzz/), two
+# at a time: run alone, so the fuzzers have both cores and slow nothing else.
+add_test(NAME fuzz.libfuzzer_45s COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz 45)
+set_tests_properties(fuzz.libfuzzer_45s PROPERTIES LABELS "fuzz" RUN_SERIAL TRUE TIMEOUT 1500)
 
 add_subdirectory(fuzz)
 add_subdirectory(bench)

@@ -1,32 +1,100 @@
-// Writes a seed corpus for fuzz_chunk_decoder (valid chunks of every fuzzed
-// codec, in its input format) into the directory given as argv[1].
+// Writes the generated seed corpora into DIR/<target>/ (argv[1]), in each
+// fuzz target's input format: model_bpt and model_obj (the built-in models
+// written as .bpt and as OBJ Bezier surfaces), chunk_decoder (valid chunks of
+// every fuzzed codec), store (whole small stores, as they are and marked for
+// resealing) and session (client conversations, framed by the target and as
+// raw bytes).
+// Seeds that are easier to write by hand are committed in tests/fuzz/corpus_*.
+#include <dp/camera.hpp>
 #include <dp/codec.hpp>
 #include <dp/model_io.hpp>
+#include <dp/protocol/messages.hpp>
 #include <dp/sampling.hpp>
 #include <dp/store_builder.hpp>
 
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
+#include <vector>
 
-int main(int argc, char** argv) {
-  if (argc != 2) {
-    std::fprintf(stderr, "usage: dp_fuzz_seeds DIR\n");
-    return 1;
+namespace {
+
+using Bytes = std::vector<std::uint8_t>;
+
+int g_written = 0;
+
+void write_seed(const std::filesystem::path& dir, const std::string& name, const Bytes& bytes) {
+  std::filesystem::create_directories(dir);
+  std::ofstream f(dir / name, std::ios::binary);
+  f.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+  if (!f) {
+    std::fprintf(stderr, "dp_fuzz_seeds: cannot write %s\n", (dir / name).c_str());
+    std::exit(1);
   }
-  int written = 0;
+  ++g_written;
+}
+
+dp::SampledModel sampled(const char* model, int grid) {
+  dp::SamplingParams params;
+  params.grid = grid;
+  dp::Result<dp::SampledModel> s = dp::sample_model(dp::builtin_model(model).value(), params);
+  if (!s) {
+    std::fprintf(stderr, "dp_fuzz_seeds: %s\n", s.error().describe().c_str());
+    std::exit(1);
+  }
+  return std::move(s.value());
+}
+
+template <class T> T checked(dp::Result<T> r, const std::string& what) {
+  if (!r) {
+    std::fprintf(stderr, "dp_fuzz_seeds: %s: %s\n", what.c_str(), r.error().describe().c_str());
+    std::exit(1);
+  }
+  return std::move(r.value());
+}
+
+Bytes text_bytes(const std::ostringstream& text) {
+  const std::string s = text.str();
+  return Bytes(s.begin(), s.end());
+}
+
+// The built-in models are .bpt files (Bezier, w = 1): written back out as .bpt
+// (u index slowest) and as OBJ (control vertices u fastest, per the OBJ spec).
+void model_seeds(const std::filesystem::path& bpt_dir, const std::filesystem::path& obj_dir) {
+  for (const std::string& name : dp::builtin_model_names()) {
+    const dp::Model model = checked(dp::builtin_model(name), name);
+    std::ostringstream bpt, obj;
+    bpt.precision(17);
+    obj.precision(17);
+    bpt << model.patches.size() << "\n";
+    int base = 1;
+    for (const dp::Patch& p : model.patches) {
+      bpt << p.degree_u << " " << p.degree_v << "\n";
+      for (const glm::dvec4& c : p.control) bpt << c.x << " " << c.y << " " << c.z << "\n";
+      for (int j = 0; j < p.count_v; ++j)
+        for (int i = 0; i < p.count_u; ++i) {
+          const glm::dvec4& c = p.control[std::size_t(i * p.count_v + j)];
+          obj << "v " << c.x << " " << c.y << " " << c.z << "\n";
+        }
+      obj << "cstype bezier\ndeg " << p.degree_u << " " << p.degree_v << "\nsurf 0 1 0 1";
+      for (int k = 0; k < p.count_u * p.count_v; ++k) obj << " " << base + k;
+      obj << "\nparm u 0 1\nparm v 0 1\nend\n";
+      base += p.count_u * p.count_v;
+    }
+    write_seed(bpt_dir, name + ".bpt", text_bytes(bpt));
+    write_seed(obj_dir, name + ".obj", text_bytes(obj));
+  }
+}
+
+void chunk_decoder_seeds(const std::filesystem::path& dir) {
   const dp::Codec codecs[] = {dp::Codec::raw, dp::Codec::dpq, dp::Codec::meshopt};
   for (const char* model : {"teapot", "sphere8", "geomdl_surface01"})
     for (int grid : {2, 5, 9})
       for (int c = 0; c < 3; ++c) {
-        dp::SamplingParams params;
-        params.grid = grid;
-        const dp::Result<dp::SampledModel> sampled = dp::sample_model(dp::builtin_model(model).value(), params);
-        if (!sampled) {
-          std::fprintf(stderr, "dp_fuzz_seeds: %s\n", sampled.error().describe().c_str());
-          return 1;
-        }
-        const dp::SampledModel& s = sampled.value();
+        const dp::SampledModel s = sampled(model, grid);
         dp::StoreHeader header;
         header.codec = codecs[c];
         header.epsilon = 0.1;
@@ -35,21 +103,78 @@ int main(int argc, char** argv) {
         header.bounds_max = glm::dvec3(2.0);
         if (header.codec == dp::Codec::dpq) header.dpq = dp::dpq_params_for(4.0);
         const std::span<const dp::DifferentialPoint> chunk(s.dps.data(), s.patch_first[1]);
-        const dp::Result<std::vector<std::uint8_t>> encoded = dp::encode_chunk_payload(header, chunk);
-        if (!encoded) {
-          std::fprintf(stderr, "dp_fuzz_seeds: %s %d %s: %s\n", model, grid, dp::codec_name(codecs[c]),
-                       encoded.error().describe().c_str());
-          return 1;
-        }
-        const std::vector<std::uint8_t>& payload = encoded.value();
-        const std::string path = std::string(argv[1]) + "/" + model + "_" + std::to_string(grid) + "_" +
-                                 dp::codec_name(codecs[c]);
-        std::ofstream f(path, std::ios::binary);
-        const std::uint8_t head[3] = {std::uint8_t(c), std::uint8_t(chunk.size() & 0xFF), std::uint8_t(chunk.size() >> 8)};
-        f.write(reinterpret_cast<const char*>(head), 3);
-        f.write(reinterpret_cast<const char*>(payload.data()), std::streamsize(payload.size()));
-        written += f.good() ? 1 : 0;
+        const std::string name = std::string(model) + "_" + std::to_string(grid) + "_" + dp::codec_name(codecs[c]);
+        const Bytes payload = checked(dp::encode_chunk_payload(header, chunk), name);
+        Bytes seed = {std::uint8_t(c), std::uint8_t(chunk.size() & 0xFF), std::uint8_t(chunk.size() >> 8)};
+        seed.insert(seed.end(), payload.begin(), payload.end());
+        write_seed(dir, name, seed);
       }
-  std::printf("dp_fuzz_seeds: %d seeds in %s\n", written, argv[1]);
-  return written == 27 ? 0 : 1;
+}
+
+void store_seeds(const std::filesystem::path& dir) {
+  for (const char* model : {"sphere8", "teapot"})
+    for (dp::Codec codec : {dp::Codec::raw, dp::Codec::dpq, dp::Codec::meshopt}) {
+      const std::string name = std::string(model) + "_" + dp::codec_name(codec);
+      const dp::StoreContents contents = checked(dp::build_store_contents(sampled(model, 2), model, codec), name);
+      const Bytes file = checked(dp::serialize_store(contents), name);
+      for (std::uint8_t reseal : {0, 1}) {
+        Bytes seed = {reseal};
+        seed.insert(seed.end(), file.begin(), file.end());
+        write_seed(dir, name + (reseal ? "_reseal" : ""), seed);
+      }
+    }
+}
+
+// fuzz_session's framed mode: type, 16-bit length, payload (the frame around
+// it is added by the target); and its raw mode: the frames as they are.
+void session_seed(const std::filesystem::path& dir, const std::string& name,
+                  const std::vector<dp::protocol::Message>& conversation) {
+  Bytes framed = {0x00}, raw = {0x80}; // reads of 61 bytes: the session streams between them
+  for (const dp::protocol::Message& m : conversation) {
+    const Bytes frame = dp::protocol::encode(m);
+    raw.insert(raw.end(), frame.begin(), frame.end());
+    const std::size_t n = frame.size() - dp::protocol::k_frame_overhead_bytes;
+    framed.push_back(std::uint8_t(dp::protocol::message_type(m)));
+    framed.push_back(std::uint8_t(n & 0xFF));
+    framed.push_back(std::uint8_t(n >> 8));
+    framed.insert(framed.end(), frame.begin() + dp::protocol::k_frame_header_bytes,
+                  frame.begin() + dp::protocol::k_frame_header_bytes + n);
+  }
+  write_seed(dir, name + "_framed", framed);
+  write_seed(dir, name + "_raw", raw);
+}
+
+void session_seeds(const std::filesystem::path& dir) {
+  using namespace dp::protocol;
+  const Hello hello{k_protocol_major, k_protocol_minor, 1u << 16, "seed"};
+  View front;
+  front.sequence = 1;
+  front.viewport_width = front.viewport_height = 256;
+  dp::camera_for_view("front", glm::dvec3(-1.0), glm::dvec3(1.0), 1.0, front.camera);
+  View prefetch = front;
+  prefetch.sequence = 2;
+  prefetch.flags = k_view_prefetch;
+  session_seed(dir, "stream_all", {hello, ListModels{}, OpenModel{"sphere8", {}}, prefetch, Bye{"done"}});
+  session_seed(dir, "views_and_cancel", {hello, OpenModel{"nothing", {}}, OpenModel{"sphere8", {0, 3}}, front,
+                                         Cancel{{2}}, Cancel{{}}, prefetch, ListModels{}});
+  session_seed(dir, "before_hello", {ListModels{}, hello});
+  session_seed(dir, "bad_version", {Hello{k_protocol_major + 1, 0, 1u << 16, "future"}});
+  session_seed(dir, "view_before_open", {hello, front});
+  session_seed(dir, "open_twice", {hello, OpenModel{"sphere8", {}}, OpenModel{"sphere8", {}}});
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::fprintf(stderr, "usage: dp_fuzz_seeds DIR\n");
+    return 1;
+  }
+  const std::filesystem::path dir = argv[1];
+  model_seeds(dir / "model_bpt", dir / "model_obj");
+  chunk_decoder_seeds(dir / "chunk_decoder");
+  store_seeds(dir / "store");
+  session_seeds(dir / "session");
+  std::printf("dp_fuzz_seeds: %d seeds in %s\n", g_written, argv[1]);
+  return 0;
 }
