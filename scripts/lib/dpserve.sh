@@ -11,6 +11,8 @@ start_server() {
   # DP_SERVER_LIFETIME=0 runs dpserve itself, for callers that SIGKILL it or read its /proc entry.
   local run=(timeout -s KILL "${DP_SERVER_LIFETIME:-120}" "$bin/dpserve")
   [ "${DP_SERVER_LIFETIME:-120}" = 0 ] && run=("$bin/dpserve")
+  # Emptied here, not by the child's redirection: a previous server's line must not be read as this one's.
+  : > "$ready"
   "${run[@]}" --bind 127.0.0.1 --port "${DP_SERVER_PORT:-0}" "$@" > "$ready" 2> "$log" &
   server_pid=$!
   port=
