@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -35,6 +36,13 @@ bool view_done_seen(const dp::net::ReceiverStats& stats, std::uint32_t sequence)
 }
 
 nlohmann::json optional_json(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(); }
+
+// Nearest-rank percentile of sorted values; 0 when there are none.
+double percentile(const std::vector<double>& sorted, double p) {
+  if (sorted.empty()) return 0.0;
+  const std::size_t rank = std::size_t(std::ceil(p / 100.0 * double(sorted.size())));
+  return sorted[std::clamp<std::size_t>(rank, 1, sorted.size()) - 1];
+}
 
 } // namespace
 
@@ -217,8 +225,10 @@ int main(int argc, char** argv) {
     j["total_chunks"] = total_chunks;
     j["aggregate_mb_per_s"] = double(total_bytes) / seconds / 1e6;
     j["chunks_per_s"] = double(total_chunks) / seconds;
-    j["seconds_to_complete_median"] = completes.empty() ? 0.0 : completes[completes.size() / 2];
-    j["seconds_to_complete_max"] = completes.empty() ? 0.0 : completes.back();
+    j["seconds_to_complete_median"] = percentile(completes, 50);
+    j["seconds_to_complete_p90"] = percentile(completes, 90);
+    j["seconds_to_complete_p99"] = percentile(completes, 99);
+    j["seconds_to_complete_max"] = percentile(completes, 100);
   }
   if (!stats_path.empty()) {
     std::ofstream out(stats_path);

@@ -135,13 +135,7 @@ for _ in 1 2 3 4; do
   "$bin/dpfetch" "127.0.0.1:$fixed_port" teapot --timeout 60 -q &
   p=$!
   stalled+=("$p")
-  for _ in $(seq 1 500); do
-    kill -STOP "$p"
-    pending=$(ss -tnpH state established "( dport = :$fixed_port )" | grep "pid=$p," | awk '{s += $1} END {print s + 0}')
-    if [ "$pending" -gt 0 ]; then frozen=$((frozen + 1)); break; fi
-    kill -CONT "$p"
-    sleep 0.002
-  done
+  freeze_when_pending "$p" "$fixed_port" && frozen=$((frozen + 1))
 done
 check "stalled: 4 clients frozen with data waiting ($frozen)" test "$frozen" -eq 4
 check "stalled: a reading client still completes" timeout 60 "$bin/dpfetch" "127.0.0.1:$fixed_port" teapot -o "$tmp/big.copy2" -q
