@@ -47,3 +47,32 @@ freeze_when_pending() {
   done
   return 1
 }
+# slow_client_runs BIN MODEL RUNS DIR: against the server started last, RUNS times each and
+#   interleaved (machine noise drifts), 8 dpfetch clients of MODEL without, then with one more
+#   client frozen mid-stream (freeze_when_pending: it never reads). Prints a line per run:
+#   "RUN FROZEN MEDIAN_SECONDS SERVER_RSS_KIB" (FROZEN 0 or 1; the 8 clients' median completion
+#   time; the server's RSS after them). Returns 1 when a fetch fails or no client could be frozen.
+#   frozen_pid names the frozen client while there is one: an exit trap should SIGKILL it (a
+#   stopped process never times out).
+frozen_pid=
+slow_client_runs() {
+  local bin=$1 model=$2 runs=$3 dir=$4 r frozen status=0
+  for r in $(seq 1 "$runs"); do
+    for frozen in 0 1; do
+      if [ "$frozen" = 1 ]; then
+        "$bin/dpfetch" "127.0.0.1:$port" "$model" --timeout 300 -q &
+        frozen_pid=$!
+        freeze_when_pending "$frozen_pid" "$port" || status=1
+      fi
+      timeout 150 "$bin/dpfetch" "127.0.0.1:$port" "$model" --clients 8 --timeout 120 --stats "$dir/slow.json" -q || status=1
+      echo "$r $frozen $(sed -n 's/.*"seconds_to_complete_median": *\([0-9.e+-]*\).*/\1/p' "$dir/slow.json")" \
+        "$(awk '$1 == "VmRSS:" {print $2}' "/proc/$server_pid/status")"
+      if [ -n "$frozen_pid" ]; then
+        kill -KILL "$frozen_pid" 2>/dev/null || true
+        wait "$frozen_pid" 2>/dev/null || true
+        frozen_pid=
+      fi
+      [ "$status" = 0 ] || return 1
+    done
+  done
+}

@@ -16,7 +16,6 @@ set -euo pipefail
 bin=${1:-build/bin}
 runs=${2:-5}
 tmp=$(mktemp -d)
-frozen_pid=
 cleanup() {
   # SIGKILL also ends a stopped process, which would otherwise wait forever.
   [ -n "$frozen_pid" ] && kill -KILL "$frozen_pid" 2>/dev/null
@@ -65,33 +64,16 @@ done
 # ---- one client that never reads -------------------------------------------------
 serve --root "$tmp/big"
 rss_idle=$(kib "$server_pid" VmRSS)
-echo "run frozen p50_s" > "$tmp/slow.txt"
-for r in $(seq 1 "$runs"); do
-  for frozen in 0 1; do
-    if [ "$frozen" = 1 ]; then
-      "$bin/dpfetch" "127.0.0.1:$port" teapot --timeout 300 -q &
-      frozen_pid=$!
-      freeze_when_pending "$frozen_pid" "$port" || { echo "load_bench: could not freeze a client mid-stream" >&2; exit 1; }
-    fi
-    "$bin/dpfetch" "127.0.0.1:$port" teapot --clients 8 --timeout 120 --stats "$tmp/slow.json" -q
-    echo "$r $frozen $(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["seconds_to_complete_median"])' "$tmp/slow.json")" \
-      >> "$tmp/slow.txt"
-    if [ "$frozen" = 1 ]; then
-      rss_frozen=$(kib "$server_pid" VmRSS)
-      kill -KILL "$frozen_pid"
-      wait "$frozen_pid" 2>/dev/null || true
-      frozen_pid=
-    fi
-  done
-done
+slow_client_runs "$bin" teapot "$runs" "$tmp" > "$tmp/slow.txt" ||
+  { echo "load_bench: the slow-client runs failed" >&2; exit 1; }
 stop_server TERM || true
 
 python3 - "$tmp/load.txt" "$tmp/slow.txt" "$(stat -c %s "$tmp/small/teapot.dps")" "$(stat -c %s "$tmp/big/teapot.dps")" \
-  "$rss_idle" "$rss_frozen" "$runs" <<'PY'
+  "$rss_idle" <<'PY'
 import statistics, sys
 load = [l.split() for l in open(sys.argv[1])][1:]
-slow = [l.split() for l in open(sys.argv[2])][1:]
-small, big, rss_idle, rss_frozen, runs = sys.argv[3:]
+slow = [l.split() for l in open(sys.argv[2])]
+small, big, rss_idle = sys.argv[3:]
 print(f"N concurrent clients, each the whole teapot store ({int(small):,} bytes, raw), one server; per run:")
 print("| clients | run | complete | p50 s | p90 s | p99 s | max s | MB/s | chunks/s | server VmHWM MiB | server CPU s | CPU / wall |")
 print("|---|---|---|---|---|---|---|---|---|---|---|---|")
@@ -109,5 +91,5 @@ print(f"slow client: 8 clients fetching a {int(big):,}-byte store, median comple
 print(f"  without a frozen client: {' '.join(f'{x:.3f}' for x in base)} s, median {statistics.median(base):.3f} s")
 print(f"  with one frozen client:  {' '.join(f'{x:.3f}' for x in froz)} s, median {statistics.median(froz):.3f} s")
 print(f"  ratio of medians {statistics.median(froz) / statistics.median(base):.2f} (issue: within 1.5)")
-print(f"  server RSS {rss_idle} KiB idle, {rss_frozen} KiB with the frozen client")
+print(f"  server RSS {rss_idle} KiB idle, at most {max(int(r[3]) for r in slow if r[1] == '1')} KiB with the frozen client")
 PY

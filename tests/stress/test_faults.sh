@@ -8,7 +8,8 @@
 #  - dpserve SIGKILLed mid-stream and restarted on the same port: a
 #    --reconnect dpfetch completes and its copy equals the store;
 #  - four clients that never read: another client still completes and the
-#    server's RSS stays bounded;
+#    server's RSS stays bounded; one that never reads: 8 others complete within
+#    1.5x of their time without it (ratio of medians of 5 interleaved runs);
 #  - 1,000 connect/close cycles and 100 sessions opened and abandoned: the
 #    server's fd count returns to its baseline and its RSS stays bounded.
 set -u
@@ -21,6 +22,7 @@ cleanup() {
   # SIGKILL also ends stopped processes, which would otherwise wait forever.
   for p in "${stalled[@]}"; do kill -KILL "$p" 2>/dev/null; done
   [ -n "$fetch_pid" ] && kill -KILL "$fetch_pid" 2>/dev/null
+  [ -n "$frozen_pid" ] && kill -KILL "$frozen_pid" 2>/dev/null
   [ -n "$server_pid" ] && kill -KILL "$server_pid" 2>/dev/null
   rm -rf "$tmp"
 }
@@ -145,6 +147,19 @@ echo "stalled: server RSS $rss_idle -> $rss_stalled KiB with 4 clients that neve
 check "stalled: RSS grew by under 16 MiB" test $((rss_stalled - rss_idle)) -lt 16384
 for p in "${stalled[@]}"; do kill -KILL "$p" 2>/dev/null; wait "$p" 2>/dev/null; done
 stalled=()
+
+# ---- a client that never reads does not slow the others ----------------------
+# The issue's bound: other sessions complete within 1.5x of a run without it. Single runs spread
+# twofold on a shared 2-core machine, so: the ratio of the medians of 5 runs each, interleaved.
+slow_status=0
+slow_client_runs "$bin" teapot 5 "$tmp" > "$tmp/slow.txt" || slow_status=$?
+check "slow client: every run completes, a client frozen mid-stream in each" test "$slow_status" -eq 0
+slow_ratio=$(python3 -c 'import statistics, sys
+rows = [l.split() for l in open(sys.argv[1])]
+median = lambda frozen: statistics.median(float(r[2]) for r in rows if r[1] == frozen)
+print("%.3f" % (median("1") / median("0")))' "$tmp/slow.txt")
+echo "slow client: 8 clients' median completion with / without a frozen client, medians of 5: $slow_ratio"
+check "slow client: ratio of medians '$slow_ratio' within 1.5" awk -v r="$slow_ratio" 'BEGIN { exit !(r != "" && r <= 1.5) }'
 kill_server
 
 # ---- connect/close cycles and abandoned sessions: no fd or memory leak -------
