@@ -37,9 +37,9 @@ constexpr std::uint32_t k_fuzz_frame_cap = 1u << 16;
   std::abort();
 }
 
-// The catalog every input runs against: sphere8 sampled coarsely, raw codec,
-// one payload byte flipped after the store was sealed (the server must skip
-// that chunk, never send it).
+// The catalog every input runs against: sphere8, raw codec, chunks of 8,928
+// bytes (so they go out in several pieces), one payload byte flipped after
+// the store was sealed (the server must skip that chunk, never send it).
 struct Fixture {
   Catalog catalog;
   Limits limits;
@@ -49,7 +49,7 @@ struct Fixture {
 
 Fixture make_fixture() {
   SamplingParams params;
-  params.grid = 3;
+  params.grid = 12;
   Result<SampledModel> sampled = sample_model(builtin_model("sphere8").value(), params);
   if (!sampled) fail("sampling failed");
   Result<StoreContents> contents = build_store_contents(sampled.value(), "sphere8", Codec::raw);
@@ -73,7 +73,7 @@ Fixture make_fixture() {
   if (!catalog) fail("no catalog");
   Limits limits;
   limits.max_frame_bytes = k_fuzz_frame_cap;
-  limits.max_piece_bytes = 8192;
+  limits.max_piece_bytes = 4096;
   return Fixture(std::move(catalog.value()), limits);
 }
 
