@@ -122,7 +122,7 @@ Status encode_draco(std::span<const DifferentialPoint> dps, const BaselineBounds
             bits_for(2.0, frame_rad / std::sqrt(2.0) / std::sqrt(3.0)),
             bits_for(double(khi - klo), 0.5 * std::log1p(bounds.max_curvature_relative) / std::log(65.0 / 64.0))};
   std::vector<DifferentialPoint> decoded(dps.size());
-  for (int attempt = 0;; ++attempt) {
+  for (;;) {
     std::vector<std::uint8_t> payload;
     if (Status s = build(dps, bits, bounds.curvature_floor, payload); !s) return s;
     if (Status s = decode_draco(payload, 0.1, 1.0, decoded); !s) return s;
@@ -131,13 +131,20 @@ Status encode_draco(std::span<const DifferentialPoint> dps, const BaselineBounds
     const bool pos_ok = stats.max_position_error <= bounds.max_position_error;
     const bool frame_ok = stats.max_frame_degrees <= bounds.max_frame_degrees;
     const bool curv_ok = stats.max_curvature_relative <= bounds.max_curvature_relative;
-    if ((pos_ok && frame_ok && curv_ok) || attempt == 6) {
+    if (pos_ok && frame_ok && curv_ok) {
       out.insert(out.end(), payload.begin(), payload.end());
       return {};
     }
     if (!pos_ok) ++bits.position;
     if (!frame_ok) ++bits.normal, ++bits.dir_u;
     if (!curv_ok) ++bits.curvature;
+    // Draco quantizes to at most 30 bits; a chunk that still misses a bound there is refused
+    // rather than stored looser than the baseline comparison promises.
+    if (std::max({bits.position, bits.normal, bits.dir_u, bits.curvature}) > 30)
+      return make_error(ErrorCode::invalid_argument,
+                        "draco cannot meet the error bounds at 30 bits: position " + std::to_string(stats.max_position_error) +
+                            ", frame " + std::to_string(stats.max_frame_degrees) + " degrees, curvature " +
+                            std::to_string(stats.max_curvature_relative));
   }
 }
 
