@@ -348,7 +348,7 @@ Status table2(Bench& bench, const Model& teapot, const Settings& set, Results& r
   if (!ref) return ref.error();
 
   std::map<Path, double> q1, ms1;
-  for (Path p : {Path::dp, Path::square, Path::rect, Path::ellipse}) {
+  for (Path p : k_paths) {
     Result<Frame> f = bench.render(p, LightMode::diffuse, false, false);
     if (!f) return f.error();
     Result<double> q = psnr(f.value(), ref.value());
@@ -356,13 +356,15 @@ Status table2(Bench& bench, const Model& teapot, const Settings& set, Results& r
     q1[p] = q.value();
     ms1[p] = f.value().ms;
   }
-  r.test1.header = {"path",   "primitives",    "bytes",       "psnr",          "frame_ms",
-                    "fps",    "psnr_minus_dp", "fps_over_dp", "bytes_over_dp"};
-  for (Path p : {Path::dp, Path::square, Path::rect, Path::ellipse}) {
-    const std::uint64_t per = p == Path::dp ? k_raw_dp_bytes : k_splat_bytes;
+  r.test1.header = {"path",          "primitives",  "bytes",         "psnr",           "frame_ms",
+                    "fps",           "psnr_minus_dp", "fps_over_dp", "bytes_over_dp", "ms_over_ellipse",
+                    "primitives_per_second"};
+  for (Path p : k_paths) {
+    const std::uint64_t per = p == Path::dp || p == Path::dp_analytic ? k_raw_dp_bytes : k_splat_bytes;
     r.test1.rows.push_back({path_name(p), std::to_string(n_dp), std::to_string(n_dp * per), fixed(q1[p], 4),
                             fixed(ms1[p], 3), fixed(1000.0 / ms1[p], 2), fixed(q1[p] - q1[Path::dp], 2),
-                            fixed(ms1[Path::dp] / ms1[p], 3), fixed(double(per) / k_raw_dp_bytes, 3)});
+                            fixed(ms1[Path::dp] / ms1[p], 3), fixed(double(per) / k_raw_dp_bytes, 3),
+                            fixed(ms1[p] / ms1[Path::ellipse], 3), fixed(double(n_dp) * 1000.0 / ms1[p], 0)});
   }
 
   // Test 2: raise the splat density until a path reaches dp's PSNR; count and

@@ -28,7 +28,7 @@ expect() {
           exit bad }' "$f" || fail=1
 }
 expect table1.csv 6
-expect table2_test1.csv 4
+expect table2_test1.csv 5
 expect table2_test2.csv 3
 expect sweep.csv 10
 expect sweep_dpq.csv 15
