@@ -24,6 +24,32 @@ Bounds control_bounds(const Model& model) {
   return b;
 }
 
+glm::dvec3 model_origin(const Model& model) {
+  const Bounds b = control_bounds(model);
+  const glm::dvec3 centre = 0.5 * (b.min + b.max);
+  const double diag = b.diagonal();
+  if (!(diag > 0.0) || !std::isfinite(diag)) return centre;
+  int e = 0;
+  std::frexp(diag, &e);
+  const double step = std::ldexp(1.0, e); // the power of two at or above diag
+  glm::dvec3 rounded;
+  for (int k = 0; k < 3; ++k) {
+    rounded[k] = step * std::round(centre[k] / step);
+    if (!std::isfinite(rounded[k])) return centre;
+  }
+  return rounded;
+}
+
+Model transformed_model(const Model& model, double scale, const glm::dvec3& offset) {
+  Model out = model;
+  if (scale == 1.0 && offset == glm::dvec3(0.0)) return out; // no division by w: rational patches stay exact
+  for (Patch& p : out.patches)
+    for (glm::dvec4& c : p.control) c = glm::dvec4((scale * (glm::dvec3(c) / c.w) + offset) * c.w, c.w);
+  return out;
+}
+
+Model relative_to(const Model& model, const glm::dvec3& origin) { return transformed_model(model, 1.0, -origin); }
+
 void flip_orientation(DifferentialPoint& dp) {
   dp.normal = -dp.normal;
   dp.dir_v = -dp.dir_v; // dir_u x (-dir_v) = -normal: still right-handed
@@ -70,19 +96,21 @@ double median_spacing(const SampledModel& s, std::size_t n) {
 
 } // namespace
 
-Result<SampledModel> sample_model(const Model& model, const SamplingParams& params) {
+Result<SampledModel> sample_model(const Model& world, const SamplingParams& params) {
   if (params.grid < 1 || params.grid > 20000)
     return make_error(ErrorCode::invalid_argument, "grid must be 1..20000, got " + std::to_string(params.grid));
   if (!(params.epsilon > 0.0 && params.epsilon <= 1.0))
     return make_error(ErrorCode::invalid_argument, "epsilon must be in (0, 1], got " + std::to_string(params.epsilon));
   if (!std::isfinite(params.delta))
     return make_error(ErrorCode::invalid_argument, "delta must be finite");
-  if (model.patches.empty()) return make_error(ErrorCode::invalid_argument, "model has no patches");
-  for (std::size_t p = 0; p < model.patches.size(); ++p)
-    if (Status s = validate_patch(model.patches[p]); !s)
+  if (world.patches.empty()) return make_error(ErrorCode::invalid_argument, "model has no patches");
+  for (std::size_t p = 0; p < world.patches.size(); ++p)
+    if (Status s = validate_patch(world.patches[p]); !s)
       return make_error(s.error().code, "patch " + std::to_string(p) + ": " + s.error().message);
 
   SampledModel out;
+  out.origin = model_origin(world);
+  const Model model = relative_to(world, out.origin);
   out.grid = params.grid;
   out.epsilon = params.epsilon;
 

@@ -378,7 +378,7 @@ Result<SimplifyResult> simplify(const Model& model, const SampledModel& sampled,
     return make_error(ErrorCode::invalid_argument, "sampled DPs do not match the model's patches and grid");
   if (sampled.dps.size() >= UINT32_MAX / 2) return make_error(ErrorCode::out_of_range, "too many DPs to simplify");
   Simplifier simplifier(sampled, params, control_bounds(model).diagonal());
-  if (Status s = simplifier.place_witnesses(model); !s) return s.error();
+  if (Status s = simplifier.place_witnesses(relative_to(model, sampled.origin)); !s) return s.error();
   simplifier.build_neighbours();
   simplifier.settle_initial_owners();
   SimplifyResult result;
@@ -393,6 +393,7 @@ SampledModel select_dps(const SampledModel& sampled, const std::vector<std::uint
   out.grid = sampled.grid;
   out.flipped = sampled.flipped;
   out.signed_volume = sampled.signed_volume;
+  out.origin = sampled.origin;
   out.dps.reserve(kept.size());
   std::size_t k = 0;
   for (std::size_t p = 0; p + 1 < sampled.patch_first.size(); ++p) {

@@ -36,7 +36,7 @@ Outcome run(const Model& model, int grid, double delta = 0.0, bool across = true
 
 double holes(const Model& model, const SampledModel& s, int grid) {
   Result<HolesReport> r =
-      count_holes(model, grid, s.flipped, s.dps,
+      count_holes(relative_to(model, s.origin), grid, s.flipped, s.dps,
                   default_coverage_tolerance(control_bounds(model).diagonal(), s.epsilon));
   EXPECT_TRUE(r.ok());
   return r.value().fraction();

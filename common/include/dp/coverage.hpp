@@ -94,7 +94,8 @@ struct HolesReport {
 };
 
 // Samples every patch of the model on a grid x grid cell-centred grid and
-// counts the samples no DP covers. `flip` as for sample_surface.
+// counts the samples no DP covers. `flip` as for sample_surface. The model is
+// in the DPs' frame: relative_to(world model, the DPs' origin).
 Result<HolesReport> count_holes(const Model& model, int grid, bool flip, std::span<const DifferentialPoint> dps,
                                 const CoverageTolerance& tol);
 

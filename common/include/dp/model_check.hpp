@@ -30,6 +30,7 @@ struct ModelCheck {
 // with the closed form (geometry.hpp) and with derivatives from central
 // differences of positions (step 1e-4 of the parameter span: truncation and
 // rounding error both near 1e-8 relative). Holes on a holes_grid grid per patch.
+// The model is in the DPs' frame: relative_to(world model, the DPs' origin).
 Result<ModelCheck> check_model(const Model& model, std::span<const DifferentialPoint> dps, bool flipped,
                                double epsilon, int check_grid, int holes_grid);
 

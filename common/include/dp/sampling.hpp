@@ -44,16 +44,35 @@ struct Bounds {
 // convex-hull property guarantees for positive weights).
 Bounds control_bounds(const Model& model);
 
+// The world point a model's DPs are measured from: the centre of its control
+// bounds rounded to a multiple of the power of two at or above their
+// diagonal. A model around the world origin keeps origin 0 (its DPs are world
+// positions, as before origins existed); a model far from it gets a round
+// origin beside it, so relative positions stay within about 1.5 diagonals and
+// keep float32's precision relative to the model's size.
+glm::dvec3 model_origin(const Model& model);
+
+// The model with every control point x mapped to scale * x + offset (weights
+// kept); the model itself, bit for bit, for scale 1 and offset 0.
+Model transformed_model(const Model& model, double scale, const glm::dvec3& offset);
+
+// The model in the frame its DPs live in: transformed_model(model, 1, -origin).
+// Simplification, coverage and the reference surface evaluate this model,
+// never the world one, so no derivative cancels world-sized coordinates.
+Model relative_to(const Model& model, const glm::dvec3& origin);
+
 struct SampledModel {
+  // DP positions are relative to origin (world = origin + position).
   std::vector<DifferentialPoint> dps;   // patch after patch, u-major within a patch
   std::vector<std::uint32_t> patch_first; // dps of patch p: [patch_first[p], patch_first[p+1])
   double epsilon = 0, delta = 0;        // the values actually used
   int grid = 0;
   bool flipped = false;                 // orientation flipped against pu x pv
   double signed_volume = 0;             // of the pu x pv orientation, model units^3
+  glm::dvec3 origin{0.0};               // model_origin() of the sampled model
 };
 
-// Samples every patch. Fails (never emits NaN/Inf) when a parameter is out of
+// Samples every patch of relative_to(model, model_origin(model)). Fails (never emits NaN/Inf) when a parameter is out of
 // range or a sample has no finite frame; the error names the patch and (u,v).
 Result<SampledModel> sample_model(const Model& model, const SamplingParams& params);
 

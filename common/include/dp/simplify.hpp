@@ -41,8 +41,8 @@ struct SimplifyResult {
   std::uint64_t uncovered_witnesses = 0;  // not covered even before pruning (holes of the sampling itself)
 };
 
-// `sampled` must come from sample_model(model, ...) (its grid, orientation and
-// patch ranges are used to place the witnesses).
+// `sampled` must come from sample_model(model, ...) (its grid, orientation,
+// patch ranges and origin are used to place the witnesses, in the DPs' frame).
 Result<SimplifyResult> simplify(const Model& model, const SampledModel& sampled, const SimplifyParams& params);
 
 // The sampled model restricted to `kept` (ascending indices), patch ranges rebuilt.
