@@ -129,7 +129,7 @@ int main(int argc, char** argv) {
       if (dp::Status st = view.value().decode_chunk(i, chunk); !st) return fail(st.error());
       decoded.insert(decoded.end(), chunk.begin(), chunk.end());
     }
-    dp::Result<dp::ModelCheck> c = dp::check_model(model.value(), decoded, s.flipped, s.epsilon,
+    dp::Result<dp::ModelCheck> c = dp::check_model(dp::relative_to(model.value(), s.origin), decoded, s.flipped, s.epsilon,
                                                    std::min(params.grid, 32), holes_grid > 0 ? holes_grid : 4 * params.grid);
     if (!c) return fail(c.error());
     const dp::ModelCheck& r = c.value();
@@ -159,6 +159,7 @@ int main(int argc, char** argv) {
         {"epsilon", s.epsilon},
         {"delta", s.delta},
         {"flipped", s.flipped},
+        {"origin", {s.origin.x, s.origin.y, s.origin.z}},
         {"dps", s.dps.size()},
         {"sampled_dps", sampled_dps},
         {"simplified", !no_simplify},

@@ -78,7 +78,7 @@ int main(int argc, char** argv) {
       flip = sampled.value().flipped;
     }
     dp::Result<dp::HolesReport> r =
-        dp::count_holes(model.value(), holes_grid, flip, all,
+        dp::count_holes(dp::relative_to(model.value(), h.origin), holes_grid, flip, all,
                         dp::default_coverage_tolerance(dp::control_bounds(model.value()).diagonal(), h.epsilon));
     if (!r) {
       std::fprintf(stderr, "dpinfo: error: %s\n", r.error().describe().c_str());
@@ -111,6 +111,9 @@ int main(int argc, char** argv) {
           return 2;
         }
       }
+      // Positions are relative to each store's origin: compare them in FILE's frame.
+      if (const glm::dvec3 shift = ov.header().origin - h.origin; shift != glm::dvec3(0.0))
+        for (dp::DifferentialPoint& d : oth) d.position = glm::vec3(glm::dvec3(d.position) + shift);
       dp::compare_dps(ref, oth, floor, stats);
     }
     const double max_pos = stats.max_position_error / diagonal, mean_pos = stats.mean_position_error() / diagonal;
@@ -160,6 +163,7 @@ int main(int argc, char** argv) {
         {"delta", h.delta},
         {"bounds_min", {h.bounds_min.x, h.bounds_min.y, h.bounds_min.z}},
         {"bounds_max", {h.bounds_max.x, h.bounds_max.y, h.bounds_max.z}},
+        {"origin", {h.origin.x, h.origin.y, h.origin.z}},
         {"file_bytes", store.value().file_bytes()},
         {"raw_bytes", raw_bytes},
         {"bytes_per_dp", bytes_per_dp},
@@ -179,6 +183,9 @@ int main(int argc, char** argv) {
                 h.version_minor, dp::codec_name(h.codec));
     std::printf("  %llu DPs in %u chunks (%u patches), epsilon %g, delta %g\n", (unsigned long long)h.dp_count,
                 h.chunk_count, h.patch_count, h.epsilon, h.delta);
+    // %.17g: the origin is exact in the file, and every position is relative to it.
+    std::printf("  origin %.17g, %.17g, %.17g (positions and bounds are relative to it)\n", h.origin.x, h.origin.y,
+                h.origin.z);
     std::printf("  %llu bytes on disk, %.2f bytes/DP (raw %llu bytes, %.1f%%)\n",
                 (unsigned long long)store.value().file_bytes(), bytes_per_dp, (unsigned long long)raw_bytes,
                 raw_bytes ? 100.0 * double(store.value().file_bytes()) / double(raw_bytes) : 0.0);

@@ -137,6 +137,19 @@ Result<std::vector<std::uint8_t>> serialize_store(const StoreContents& contents)
   w.put(h.dpq.position_step);
   w.put(h.dpq.frame_step);
   w.put(h.dpq.curvature_floor);
+  if (!std::isfinite(h.origin.x) || !std::isfinite(h.origin.y) || !std::isfinite(h.origin.z))
+    return make_error(ErrorCode::invalid_argument, "origin is not finite");
+  // Older minors are written too (a streamed 1.1 store is rebuilt byte for
+  // byte); their reserved zeros are where the origin goes, so only origin 0 fits.
+  if (h.version_major != k_store_version_major || h.version_minor > k_store_version_minor)
+    return make_error(ErrorCode::unsupported_version, "cannot write format " + std::to_string(h.version_major) + "." +
+                                                          std::to_string(h.version_minor) + ", this build writes " +
+                                                          std::to_string(k_store_version_major) + ".0 to " +
+                                                          std::to_string(k_store_version_major) + "." +
+                                                          std::to_string(k_store_version_minor));
+  if (h.version_minor < 2 && h.origin != glm::dvec3(0.0))
+    return make_error(ErrorCode::invalid_argument, "format 1." + std::to_string(h.version_minor) + " has no origin");
+  for (int k = 0; k < 3; ++k) w.put(h.origin[k]);
   w.put_zeros(k_header_checksum_offset - w.size()); // reserved
   w.put(checksum64(std::span(file.data(), k_header_checksum_offset)));
   w.put_bytes(table);
@@ -228,6 +241,8 @@ Result<StoreView> StoreView::parse(std::span<const std::uint8_t> bytes, std::str
   r.get(h.dpq.position_step);
   r.get(h.dpq.frame_step);
   r.get(h.dpq.curvature_floor);
+  if (h.version_minor >= 2)
+    for (int k = 0; k < 3; ++k) r.get(h.origin[k]);
   if (r.failed()) return err(ErrorCode::corrupt, "header fields overrun the header");
   if (header_bytes != k_store_header_bytes || entry_bytes != k_store_chunk_entry_bytes)
     return err(ErrorCode::corrupt, "unexpected header or chunk entry size");
@@ -239,6 +254,8 @@ Result<StoreView> StoreView::parse(std::span<const std::uint8_t> bytes, std::str
     return err(ErrorCode::corrupt, "codec parameters set for codec " + std::string(codec_name(h.codec)));
   }
   h.chunk_count = chunk_count;
+  if (!std::isfinite(h.origin.x) || !std::isfinite(h.origin.y) || !std::isfinite(h.origin.z))
+    return err(ErrorCode::out_of_range, "origin is not finite");
   if (!(h.epsilon > 0.0 && h.epsilon <= 1.0) || !(h.delta > 0.0) || !std::isfinite(h.delta))
     return err(ErrorCode::out_of_range, "epsilon or delta out of range");
   if (chunk_count > k_store_max_chunks) return err(ErrorCode::out_of_range, "chunk count " + std::to_string(chunk_count));

@@ -20,6 +20,7 @@ Result<StoreContents> build_store_contents(const SampledModel& sampled, const st
   h.model_name = model_name;
   h.epsilon = sampled.epsilon;
   h.delta = sampled.delta;
+  h.origin = sampled.origin;
   h.patch_count = std::uint32_t(sampled.patch_first.size() - 1);
   h.dp_count = sampled.dps.size();
   if (!sampled.dps.empty()) {

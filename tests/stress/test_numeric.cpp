@@ -25,20 +25,10 @@
 namespace dp {
 namespace {
 
-// The model with every control point mapped to s * x + t (weights kept).
-Model transformed(const Model& m, double s, const glm::dvec3& t) {
-  Model out = m;
-  for (Patch& p : out.patches)
-    for (glm::dvec4& c : p.control) {
-      const glm::dvec3 x = glm::dvec3(c) / c.w;
-      c = glm::dvec4((s * x + t) * c.w, c.w);
-    }
-  return out;
-}
-
 struct Built {
   SampledModel dps;          // simplified, as stored
   std::size_t dpq_bytes = 0; // the serialised dpq store
+  glm::dvec3 origin{0.0};    // as the store's header reads back
   std::vector<DifferentialPoint> decoded;
 };
 
@@ -64,6 +54,7 @@ Built build(const Model& model, int grid) {
   Result<StoreView> view = StoreView::parse(bytes.value(), "in-memory");
   EXPECT_TRUE(view.ok()) << (view.ok() ? "" : view.error().describe());
   if (!view) return b;
+  b.origin = view.value().header().origin;
   for (std::size_t i = 0; i < view.value().chunks().size(); ++i) {
     std::vector<DifferentialPoint> chunk;
     const Status st = view.value().decode_chunk(i, chunk);
@@ -94,7 +85,7 @@ struct Invariance {
 Invariance compare_transformed(double s, const glm::dvec3& t) {
   const Model teapot = builtin_model("teapot").value();
   const int grid = 24;
-  const Model moved = transformed(teapot, s, t);
+  const Model moved = transformed_model(teapot, s, t);
   const Built base = build(teapot, grid), b = build(moved, grid);
   EXPECT_EQ(count_nonfinite(b.dps.dps), 0u);
   EXPECT_EQ(count_nonfinite(b.decoded), 0u);
@@ -104,19 +95,21 @@ Invariance compare_transformed(double s, const glm::dvec3& t) {
   const SampledModel s0 = sample_model(teapot, sp).value(), s1 = sample_model(moved, sp).value();
   EXPECT_EQ(s0.dps.size(), s1.dps.size());
   const double diag = control_bounds(teapot).diagonal();
+  EXPECT_EQ(b.origin, s1.origin) << "the store carries the sampling's origin";
   const double floor = 1e-3 / diag; // curvatures below it count as flat: compared absolutely
   for (std::size_t i = 0; i < std::min(s0.dps.size(), s1.dps.size()); ++i) {
     const DifferentialPoint &a = s0.dps[i], &q = s1.dps[i];
-    const glm::dvec3 expect = s * glm::dvec3(a.position) + t;
-    r.worst_pos = std::max(r.worst_pos, glm::length(glm::dvec3(q.position) - expect) / (s * diag));
+    // World positions, in double: origin + the float position relative to it.
+    const glm::dvec3 expect = s * (s0.origin + glm::dvec3(a.position)) + t;
+    r.worst_pos = std::max(r.worst_pos, glm::length(s1.origin + glm::dvec3(q.position) - expect) / (s * diag));
     r.worst_angle = std::max({r.worst_angle, angle_deg(a.normal, q.normal), angle_deg(a.dir_u, q.dir_u),
                               angle_deg(a.dir_v, q.dir_v)});
     r.worst_k = std::max({r.worst_k, std::fabs(s * q.k_u - a.k_u) / std::max(std::fabs(double(a.k_u)), floor),
                           std::fabs(s * q.k_v - a.k_v) / std::max(std::fabs(double(a.k_v)), floor)});
   }
-  std::printf("scale %g offset %g: %zu DPs kept (unmoved %zu), dpq %zu bytes (unmoved %zu, ratio %.4f); worst "
+  std::printf("scale %g offset (%.17g, %.17g, %.17g), origin (%.17g, %.17g, %.17g): %zu DPs kept (unmoved %zu), dpq %zu bytes (unmoved %zu, ratio %.4f); worst "
               "position error %.3g of the diagonal, frame %.3g deg, curvature %.3g relative\n",
-              s, t.x, r.dps, r.base_dps, r.bytes, r.base_bytes, double(r.bytes) / double(r.base_bytes), r.worst_pos,
+              s, t.x, t.y, t.z, s1.origin.x, s1.origin.y, s1.origin.z, r.dps, r.base_dps, r.bytes, r.base_bytes, double(r.bytes) / double(r.base_bytes), r.worst_pos,
               r.worst_angle, r.worst_k);
   return r;
 }
@@ -138,26 +131,39 @@ TEST(StressNumeric, TeapotScaleInvariance) {
   }
 }
 
-// Moved 1e6 from the origin: DPs stay finite and curvatures agree (1e-5),
-// but positions are float32 in world coordinates, so they round to 2^-24 of
-// 1e6 (0.06 model units, 0.4% of the teapot's diagonal), and the frames
-// come from derivatives that cancel 1e6-sized control points (0.05 degree).
-TEST(StressNumeric, TeapotFarFromOriginStaysFinite) {
-  const double diag = control_bounds(builtin_model("teapot").value()).diagonal();
-  const Invariance r = compare_transformed(1.0, glm::dvec3(1e6, 0.0, 0.0));
-  EXPECT_LE(r.worst_pos, 1e6 * 0x1p-24 / diag * 1.01);
-  EXPECT_LE(r.worst_angle, 0.05);
-  EXPECT_LE(r.worst_k, 1e-5);
+// Two offsets 1e6 from the origin: along x (the origin lands on it exactly,
+// so relative control points are the unmoved ones to 1e-10) and along a
+// diagonal with no round coordinate (the relative frame is the unmoved one
+// shifted by up to half the origin's rounding step).
+const glm::dvec3 k_far_offsets[] = {{1e6, 0.0, 0.0}, {577350.2691896258, -577350.2691896258, 577350.2691896258}};
+
+// Moved 1e6 from the origin the DPs are as precise as the unmoved ones:
+// sampling evaluates the patches relative to the model's origin (1e6 away),
+// in double, and stores float positions relative to it, so world positions
+// (origin + position, in double) agree to float rounding of model-sized
+// values, frames and curvatures as in TeapotScaleInvariance. Before the
+// origin, positions rounded to 2^-24 x 1e6 (0.4% of the diagonal) and frames
+// lost 0.05 degree to derivatives cancelling 1e6-sized control points.
+TEST(StressNumeric, TeapotFarFromOriginKeepsItsPrecision) {
+  for (const glm::dvec3& t : k_far_offsets) {
+    SCOPED_TRACE("offset " + std::to_string(t.x));
+    const Invariance r = compare_transformed(1.0, t);
+    EXPECT_LE(r.worst_pos, 1e-6);
+    EXPECT_LE(r.worst_angle, 1e-3);
+    EXPECT_LE(r.worst_k, 1e-5);
+  }
 }
 
-// Known failure, kept visible: far from the origin the rounded positions
-// look like a rough surface to simplification, which keeps about 2x the DPs
-// (measured 4935 against 2389 at grid 24) and the dpq store grows 1.8x. The
-// fix is a per-store double origin, DPs stored and drawn relative to it.
-TEST(StressNumeric, DISABLED_TeapotFarFromOriginSameStore) {
-  const Invariance r = compare_transformed(1.0, glm::dvec3(1e6, 0.0, 0.0));
-  EXPECT_NEAR(double(r.dps) / double(r.base_dps), 1.0, 0.01);
-  EXPECT_NEAR(double(r.bytes) / double(r.base_bytes), 1.0, 0.05);
+// The same DPs give the same store: without the origin, the rounded
+// positions looked like a rough surface to simplification, which kept about
+// 2x the DPs (4935 against 2389 at grid 24) in a dpq store 1.8x larger.
+TEST(StressNumeric, TeapotFarFromOriginSameStore) {
+  for (const glm::dvec3& t : k_far_offsets) {
+    SCOPED_TRACE("offset " + std::to_string(t.x));
+    const Invariance r = compare_transformed(1.0, t);
+    EXPECT_NEAR(double(r.dps) / double(r.base_dps), 1.0, 0.01);
+    EXPECT_NEAR(double(r.bytes) / double(r.base_bytes), 1.0, 0.05);
+  }
 }
 
 // ---- Random Bezier patches against a long-double reference -----------------
@@ -344,7 +350,7 @@ void expect_handled_or_refused(const Model& model, const char* what) {
   const SampledModel kept = select_dps(sampled.value(), simp.value().kept);
   EXPECT_EQ(count_nonfinite(kept.dps), 0u) << what;
   const double diag = control_bounds(model).diagonal();
-  Result<HolesReport> holes = count_holes(model, 4 * sp.grid, kept.flipped, kept.dps,
+  Result<HolesReport> holes = count_holes(relative_to(model, kept.origin), 4 * sp.grid, kept.flipped, kept.dps,
                                           default_coverage_tolerance(diag, kept.epsilon));
   if (holes) {
     EXPECT_EQ(holes.value().uncovered, 0u) << what;

@@ -203,7 +203,7 @@ TEST(Store, DpqStoreRoundTripAndHeaderParams) {
   const StoreContents contents = build_store_contents(s, "teapot", Codec::dpq).value();
   const std::vector<std::uint8_t> bytes = serialize_store(contents).value();
   const StoreView view = StoreView::parse(bytes, "mem").value();
-  EXPECT_EQ(view.header().version_minor, 1);
+  EXPECT_EQ(view.header().version_minor, k_store_version_minor);
   EXPECT_EQ(view.header().codec, Codec::dpq);
   EXPECT_EQ(view.header().dpq, contents.header.dpq);
   std::vector<DifferentialPoint> dps;

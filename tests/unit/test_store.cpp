@@ -1,5 +1,6 @@
 // The .dps store: bit-exact round trip, and damage (flipped bytes, truncation,
 // bad headers) reported with an error that names the chunk, never a crash.
+#include <dp/bytes.hpp>
 #include <dp/codec_raw.hpp>
 #include <dp/model_io.hpp>
 #include <dp/sampling.hpp>
@@ -8,7 +9,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -141,6 +144,60 @@ TEST(Store, NotAStoreAndWrongVersion) {
   std::vector<std::uint8_t> v2 = b.bytes;
   v2[8] = 2;
   EXPECT_EQ(StoreView::parse(v2, "mem").error().code, ErrorCode::unsupported_version);
+}
+
+// The origin (format 1.2, header bytes 216..239) round trips exactly; a
+// non-finite one is refused on write and, written by hand with a valid
+// header checksum, on read with an error that names it.
+TEST(Store, OriginRoundTripsAndMustBeFinite) {
+  const Built b = build("sphere8", 3);
+  StoreContents contents = build_store_contents(b.sampled, "sphere8", Codec::raw).value();
+  EXPECT_EQ(contents.header.origin, glm::dvec3(0.0)) << "a model around the world origin keeps origin 0";
+  contents.header.origin = {1e6 + 0.125, -2.5e-7, 3e12};
+  const std::vector<std::uint8_t> bytes = serialize_store(contents).value();
+  const StoreView view = StoreView::parse(bytes, "mem").value();
+  EXPECT_EQ(view.header().origin, contents.header.origin);
+  EXPECT_EQ(view.header().version_minor, 2);
+
+  std::vector<std::uint8_t> nan_origin = bytes;
+  const double nan = std::nan("");
+  std::memcpy(nan_origin.data() + 224, &nan, 8);
+  const std::uint64_t sum = checksum64(std::span(nan_origin.data(), k_store_header_bytes - 8));
+  std::memcpy(nan_origin.data() + k_store_header_bytes - 8, &sum, 8);
+  Result<StoreView> refused = StoreView::parse(nan_origin, "mem");
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error().code, ErrorCode::out_of_range);
+  EXPECT_NE(refused.error().message.find("origin is not finite"), std::string::npos) << refused.error().message;
+
+  contents.header.origin.y = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(serialize_store(contents).error().code, ErrorCode::invalid_argument);
+}
+
+// 1.0 and 1.1 files have no origin (their positions are world positions):
+// they read as origin 0 whatever those reserved bytes hold, and are written
+// back only with origin 0 (a streamed 1.1 store is rebuilt byte for byte).
+// A minor version this build does not know is not written.
+TEST(Store, Format11ReadsAsOriginZero) {
+  const Built b = build("sphere8", 3);
+  StoreContents contents = build_store_contents(b.sampled, "sphere8", Codec::raw).value();
+  contents.header.version_minor = 1;
+  const std::vector<std::uint8_t> bytes = serialize_store(contents).value();
+  const StoreView view = StoreView::parse(bytes, "mem").value();
+  EXPECT_EQ(view.header().version_minor, 1);
+  EXPECT_EQ(view.header().origin, glm::dvec3(0.0));
+  EXPECT_EQ(decode_all(view).size(), b.sampled.dps.size());
+  // With origin 0 the two layouts differ only in the minor version and the header checksum.
+  std::vector<std::uint8_t> v11 = bytes, v12 = b.bytes;
+  for (std::vector<std::uint8_t>* f : {&v11, &v12}) {
+    std::fill(f->begin() + 10, f->begin() + 12, 0);
+    std::fill(f->begin() + k_store_header_bytes - 8, f->begin() + k_store_header_bytes, 0);
+  }
+  EXPECT_EQ(v11, v12);
+  contents.header.origin = {1.0, 0.0, 0.0};
+  EXPECT_EQ(serialize_store(contents).error().code, ErrorCode::invalid_argument);
+  contents.header.origin = glm::dvec3(0.0);
+  contents.header.version_minor = k_store_version_minor + 1;
+  EXPECT_EQ(serialize_store(contents).error().code, ErrorCode::unsupported_version);
 }
 
 TEST(Store, RawDecodeChecksLength) {

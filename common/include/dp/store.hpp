@@ -1,13 +1,19 @@
 // The .dps store: a versioned, checksummed, self-describing container of DP
 // chunks, read through a memory map.
 //
-// Layout (little-endian, format version 1.1):
+// Layout (little-endian, format version 1.2):
 //   header      256 bytes: magic "DPSTORE\0", version, codec, counts, epsilon,
 //               delta, model bounds, table offset/length/checksum, model
 //               name (bytes 128..191), codec parameters (bytes 192..215: the
 //               dpq position step, frame step and curvature floor as float64,
-//               all zero for other codecs; 1.0 files have zeros there),
+//               all zero for other codecs; 1.0 files have zeros there), the
+//               origin (bytes 216..239: three float64, finite; added in 1.2),
 //               reserved zeros, header checksum (XXH3 of bytes 0..247)
+// Every position in the store (DPs, model and chunk bounds) is relative to the
+// origin: world = origin + position, so float32 positions keep their
+// precision however far from the world origin the model lies. 1.0 and 1.1
+// files are read with origin 0 (their positions are world positions, and
+// those bytes are reserved zeros there).
 //   chunk table chunk_count entries of 96 bytes: chunk id, patch id, DP count,
 //               bounds, normal cone, payload offset and length, payload checksum
 //   payloads    one per chunk, in table order
@@ -33,7 +39,7 @@
 namespace dp {
 
 inline constexpr std::uint16_t k_store_version_major = 1;
-inline constexpr std::uint16_t k_store_version_minor = 1;
+inline constexpr std::uint16_t k_store_version_minor = 2;
 inline constexpr std::size_t k_store_header_bytes = 256;
 inline constexpr std::size_t k_store_chunk_entry_bytes = 96;
 inline constexpr std::size_t k_store_model_name_bytes = 64;
@@ -63,16 +69,17 @@ struct StoreHeader {
   std::uint64_t dp_count = 0;
   std::uint32_t patch_count = 0;
   double epsilon = 0, delta = 0;
-  glm::dvec3 bounds_min{0.0}, bounds_max{0.0};
+  glm::dvec3 bounds_min{0.0}, bounds_max{0.0}; // relative to origin
   std::string model_name; // at most 63 bytes
   DpqParams dpq;          // codec dpq only; all zero otherwise
+  glm::dvec3 origin{0.0}; // world position of the DPs' frame (SampledModel::origin)
 };
 
 struct ChunkInfo {
   std::uint32_t chunk_id = 0;
   std::uint32_t patch_id = 0;
   std::uint32_t dp_count = 0;
-  glm::vec3 bounds_min{0.0f}, bounds_max{0.0f};
+  glm::vec3 bounds_min{0.0f}, bounds_max{0.0f}; // relative to the store's origin
   // Every normal n of the chunk has dot(n, cone_axis) >= cone_cos; cone_cos = -1
   // means no restriction.
   glm::vec3 cone_axis{0.0f, 0.0f, 1.0f};
