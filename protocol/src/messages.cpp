@@ -158,6 +158,7 @@ void encode_payload(const ModelInfo& m, PayloadWriter& w) {
   w.put(h.delta);
   w.put_vec3(h.bounds_min);
   w.put_vec3(h.bounds_max);
+  w.put_vec3(h.origin);
   w.put(h.dpq.position_step);
   w.put(h.dpq.frame_step);
   w.put(h.dpq.curvature_floor);
@@ -263,6 +264,7 @@ Result<Message> decode_model_info(PayloadReader& r) {
   r.check(h.delta > 0.0, "delta", "is not positive");
   r.get_vec3(h.bounds_min, "bounds_min");
   r.get_vec3(h.bounds_max, "bounds_max");
+  r.get_vec3(h.origin, "origin");
   r.get_finite(h.dpq.position_step, "dpq_position_step");
   r.get_finite(h.dpq.frame_step, "dpq_frame_step");
   r.get_finite(h.dpq.curvature_floor, "dpq_curvature_floor");
@@ -385,7 +387,7 @@ bool operator==(const ModelInfo& a, const ModelInfo& b) {
   return x.model_name == y.model_name && x.version_major == y.version_major && x.version_minor == y.version_minor &&
          x.codec == y.codec && x.chunk_count == y.chunk_count && x.dp_count == y.dp_count &&
          x.patch_count == y.patch_count && x.epsilon == y.epsilon && x.delta == y.delta && x.dpq == y.dpq &&
-         x.bounds_min == y.bounds_min && x.bounds_max == y.bounds_max &&
+         x.bounds_min == y.bounds_min && x.bounds_max == y.bounds_max && x.origin == y.origin &&
          std::equal(a.chunks.begin(), a.chunks.end(), b.chunks.begin(), b.chunks.end(), same_chunk);
 }
 

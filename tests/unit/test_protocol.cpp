@@ -34,6 +34,7 @@ ModelInfo sample_model_info() {
   m.header.delta = 0.05;
   m.header.bounds_min = {-3.0, -2.0, 0.0};
   m.header.bounds_max = {3.5, 2.0, 3.15};
+  m.header.origin = {1e6, -2.5, 0.125};
   for (std::uint32_t i = 0; i < 2; ++i) {
     ChunkInfo c;
     c.chunk_id = i;
@@ -304,9 +305,9 @@ TEST(Protocol, HandshakeFieldsOutOfRangeAreNamed) {
   EXPECT_EQ(decode_error_code(encode(Hello{1, 0, k_min_frame_cap - 1, "x"})), ErrorCode::out_of_range);
   EXPECT_EQ(decode_error_code(encode(Welcome{1, 0, k_min_frame_cap, 0, "x"})), ErrorCode::out_of_range);
   // Another major version still decodes: refusing it is the peer's decision, with an Error it can print.
-  Result<Message> hello = decode_bytes(encode(Hello{2, 0, k_min_frame_cap, "future"}));
+  Result<Message> hello = decode_bytes(encode(Hello{k_protocol_major + 1, 0, k_min_frame_cap, "future"}));
   ASSERT_TRUE(hello.ok());
-  EXPECT_EQ(std::get<Hello>(hello.value()).version_major, 2);
+  EXPECT_EQ(std::get<Hello>(hello.value()).version_major, k_protocol_major + 1);
 }
 
 TEST(Protocol, ModelInfoFieldsOutOfRangeAreNamed) {
@@ -320,6 +321,8 @@ TEST(Protocol, ModelInfoFieldsOutOfRangeAreNamed) {
   EXPECT_EQ(error_of([](ModelInfo& m) { m.header.epsilon = 1.5; }), ErrorCode::out_of_range);
   EXPECT_EQ(error_of([](ModelInfo& m) { m.header.delta = -1.0; }), ErrorCode::out_of_range);
   EXPECT_EQ(error_of([](ModelInfo& m) { m.header.bounds_max.y = std::nan(""); }), ErrorCode::out_of_range);
+  EXPECT_EQ(error_of([](ModelInfo& m) { m.header.origin.z = std::numeric_limits<double>::infinity(); }),
+            ErrorCode::out_of_range);
   EXPECT_EQ(error_of([](ModelInfo& m) { m.chunks[1].cone_cos = 1.5f; }), ErrorCode::out_of_range);
   EXPECT_EQ(error_of([](ModelInfo& m) { m.chunks[0].bounds_min.x = 5.0f; }), ErrorCode::out_of_range);
   EXPECT_EQ(error_of([](ModelInfo& m) { m.chunks[0].cone_axis.z = std::nanf(""); }), ErrorCode::out_of_range);

@@ -1,4 +1,6 @@
-// The dpstream wire messages (protocol 1.0) and their payload encodings.
+// The dpstream wire messages (protocol 2.0) and their payload encodings.
+// 2.0 adds the store origin to ModelInfo (a 1.x peer would misread it, hence
+// the major bump) and says the View camera is in the model's frame.
 // Pure functions: encode() builds a whole frame, decode_message() checks every
 // field of a frame's payload and names what is wrong.
 //
@@ -30,7 +32,7 @@
 
 namespace dp::protocol {
 
-inline constexpr std::uint16_t k_protocol_major = 1;
+inline constexpr std::uint16_t k_protocol_major = 2;
 inline constexpr std::uint16_t k_protocol_minor = 0;
 inline constexpr std::size_t k_max_text_bytes = 1024;       // agent names, error texts, reasons
 inline constexpr std::uint32_t k_min_frame_cap = 4096;      // the least max_frame_bytes a peer may announce
@@ -95,6 +97,8 @@ inline constexpr std::uint32_t k_view_known_flags = k_view_prefetch;
 struct View {
   std::uint32_t sequence = 0; // echoed by ViewDone
   std::uint32_t flags = 0;
+  // In the model's frame (world minus ModelInfo's header.origin), the frame of
+  // the chunk bounds the server culls with.
   Camera camera;
   std::uint32_t viewport_width = 0, viewport_height = 0;
   // Largest screen-space error, in pixels, the client accepts: selects the
