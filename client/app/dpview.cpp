@@ -10,6 +10,7 @@
 #include <dp/render/image.hpp>
 #include <dp/render/reference_mesh.hpp>
 #include <dp/render/renderer.hpp>
+#include <dp/sampling.hpp>
 #include <dp/store.hpp>
 
 #include <CLI/CLI.hpp>
@@ -137,11 +138,11 @@ int main(int argc, char** argv) {
   app.add_option("--light", o.light, "light mode: diffuse, specular, both")->capture_default_str();
   app.add_option("--view", o.view, "canonical view: front, back, left, right, top, bottom, three-quarter")
       ->capture_default_str();
-  app.add_option("--eye", o.eye, "camera position x,y,z (overrides the view's)");
-  app.add_option("--target", o.target, "point looked at x,y,z");
+  app.add_option("--eye", o.eye, "camera position x,y,z, world coordinates (overrides the view's)");
+  app.add_option("--target", o.target, "point looked at x,y,z, world coordinates");
   app.add_option("--up", o.up, "up direction x,y,z");
   app.add_option("--fov", o.fov, "vertical field of view, degrees")->capture_default_str()->check(CLI::Range(1.0, 170.0));
-  app.add_option("--light-position", o.light_position, "point light x,y,z (default: above right of the eye)");
+  app.add_option("--light-position", o.light_position, "point light x,y,z, world coordinates (default: above right of the eye)");
   app.add_flag("--moving-light", o.moving_light, "turn the light 10 degrees about the view's up axis every frame");
   app.add_option("--shininess", o.shininess, "Blinn-Phong exponent")->capture_default_str()->check(CLI::Range(1.0, 10000.0));
   CLI::Option* frames_option =
@@ -221,17 +222,24 @@ int main(int argc, char** argv) {
     reference_model = header->model_name;
   }
 
+  // Everything the GPU holds is relative to the store's origin (or, drawing a
+  // model alone, to the one its store would get); the camera stays in world
+  // coordinates, in double, and is moved into that frame for every frame drawn.
+  glm::dvec3 origin = header ? header->origin : glm::dvec3(0.0);
   std::optional<ReferenceMesh> mesh;
   if (*path == Path::reference || (!o.headless && !reference_model.empty())) {
     // In a window the reference is an extra path to switch to: a streamed
     // model whose source the client cannot load just goes without it.
     Result<Model> model = load_model(reference_model);
-    Result<ReferenceMesh> m = model ? tessellate_model(model.value(), o.reference_grid) : Result<ReferenceMesh>(model.error());
+    if (model && !header) origin = model_origin(model.value());
+    Result<ReferenceMesh> m = model ? tessellate_model(relative_to(model.value(), origin), o.reference_grid)
+                                    : Result<ReferenceMesh>(model.error());
     if (m) mesh.emplace(std::move(m.value()));
     else if (*path == Path::reference || !streaming) return fail(m.error());
   }
 
-  // The framing box: the store's (or streamed model's) bounds, else the reference surface's.
+  // The framing box, in world coordinates: the store's (or streamed model's)
+  // bounds, else the reference surface's, moved by the origin.
   glm::dvec3 lo(0.0), hi(0.0);
   if (header) {
     lo = header->bounds_min;
@@ -240,6 +248,8 @@ int main(int argc, char** argv) {
     lo = hi = glm::dvec3(mesh->vertices[0].position);
     for (const ReferenceVertex& v : mesh->vertices) lo = glm::min(lo, glm::dvec3(v.position)), hi = glm::max(hi, glm::dvec3(v.position));
   }
+  lo += origin;
+  hi += origin;
   Camera camera;
   if (!camera_for_view(o.view, lo, hi, double(width) / height, camera))
     return usage_error("unknown --view '" + o.view + "'");
@@ -359,7 +369,7 @@ int main(int argc, char** argv) {
         protocol::View v;
         v.sequence = ++view_sequence;
         v.flags = protocol::k_view_prefetch; // the rest of the model follows what this view needs
-        v.camera = camera;
+        v.camera = relative_camera(camera, origin);
         v.viewport_width = std::uint32_t(width);
         v.viewport_height = std::uint32_t(height);
         receiver->send_view(v);
@@ -371,8 +381,9 @@ int main(int argc, char** argv) {
                      rstats.losses[losses_reported].c_str());
     }
     const double turn = moving_light ? glm::radians(10.0) * frame : 0.0;
-    settings.light_position = fixed_light ? glm::vec3(*fixed_light) : default_light_position(camera, turn);
-    Result<FrameStats> stats = renderer.draw(camera, settings, width, height);
+    const Camera drawn = relative_camera(camera, origin);
+    settings.light_position = fixed_light ? glm::vec3(*fixed_light - origin) : default_light_position(drawn, turn);
+    Result<FrameStats> stats = renderer.draw(drawn, settings, width, height);
     if (!stats) return fail(stats.error());
     last = stats.value();
     gpu_ms.push_back(last.gpu_ms);

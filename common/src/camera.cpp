@@ -11,6 +11,13 @@ namespace dp {
 
 glm::dmat4 view_matrix(const Camera& c) { return glm::lookAt(c.eye, c.target, c.up); }
 
+Camera relative_camera(const Camera& world, const glm::dvec3& origin) {
+  Camera c = world;
+  c.eye -= origin;
+  c.target -= origin;
+  return c;
+}
+
 glm::dmat4 projection_matrix(const Camera& c) {
   return glm::perspective(glm::radians(c.fov_y_degrees), c.aspect, c.z_near, c.z_far);
 }

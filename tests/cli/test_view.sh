@@ -41,5 +41,26 @@ check "normal error below 5 degrees" awk -v a="$(json_field "$tmp/n.json" mean_d
 "$bin/dpcompare" "$tmp/dp.png" "$tmp/missing.png" 2> "$tmp/err.txt"
 check "missing image fails" test $? -ne 0
 
+# A model 1e6 from the world origin: dpbuild gives it a store origin beside
+# it, dpinfo prints it, and dpview, given the world camera that sees it as
+# the unmoved sphere is seen, draws the same picture (the renderer only sees
+# positions relative to the origin; in world floats they would round to 0.06).
+awk 'NF == 3 { printf "%.17g %.17g %.17g\n", $1 + 1e6, $2, $3; next } { print }' \
+  "$(dirname "$0")/../../data/models/sphere8_generated.bpt" > "$tmp/far.bpt"
+"$bin/dpbuild" "$tmp/far.bpt" -o "$tmp/far.dps" --grid 20 --no-simplify -q
+check "far store built" test -s "$tmp/far.dps"
+"$bin/dpinfo" "$tmp/far.dps" --json > "$tmp/far.json"
+check "dpinfo reports the origin" grep -q '"origin":\[1000000.0,0.0,0.0\]' "$tmp/far.json"
+check "dpinfo prints the origin" bash -c "'$bin/dpinfo' '$tmp/far.dps' | grep -q 'origin 1000000, 0, 0'"
+for shading in dp reference; do
+  "$bin/dpview" --headless --store "$tmp/s.dps" --model sphere8 --shading $shading --size 160x120 \
+    --eye 3,-4,2 --target 0.1,0,0 --out "$tmp/near_$shading.png"
+  "$bin/dpview" --headless --store "$tmp/far.dps" --model "$tmp/far.bpt" --shading $shading --size 160x120 \
+    --eye 1000003,-4,2 --target 1000000.1,0,0 --out "$tmp/far_$shading.png"
+  "$bin/dpcompare" "$tmp/far_$shading.png" "$tmp/near_$shading.png" --json > "$tmp/far_cmp.json"
+  check "far $shading render matches the near one" \
+    awk -v q="$(json_field "$tmp/far_cmp.json" psnr_foreground)" 'BEGIN { exit !(q > 40) }'
+done
+
 [ $failures -eq 0 ] && echo "all dpview/dpcompare checks passed"
 exit $failures

@@ -24,7 +24,8 @@ namespace {
 struct Scene {
   std::unique_ptr<HeadlessContext> context;
   std::unique_ptr<Renderer> renderer;
-  glm::dvec3 lo{0.0}, hi{0.0};
+  glm::dvec3 lo{0.0}, hi{0.0}; // relative to origin, as the DPs and the reference mesh
+  glm::dvec3 origin{0.0};
 };
 
 // DPs of `model` (one chunk per patch, as a store holds them) and its reference surface.
@@ -53,7 +54,8 @@ Scene make_scene(const Model& model, const SamplingParams& params) {
     scene.lo = glm::min(scene.lo, glm::dvec3(info.bounds_min));
     scene.hi = glm::max(scene.hi, glm::dvec3(info.bounds_max));
   }
-  Result<ReferenceMesh> mesh = tessellate_model(model, 96);
+  scene.origin = s.origin;
+  Result<ReferenceMesh> mesh = tessellate_model(relative_to(model, scene.origin), 96);
   EXPECT_TRUE(mesh.ok());
   if (mesh) {
     EXPECT_TRUE(scene.renderer->set_reference(mesh.value()).ok());
@@ -79,13 +81,14 @@ Scene make_store_scene(const Model& model, const std::vector<std::uint8_t>& byte
   if (!view) return scene;
   scene.lo = view.value().header().bounds_min;
   scene.hi = view.value().header().bounds_max;
+  scene.origin = view.value().header().origin;
   std::vector<DifferentialPoint> dps;
   for (std::size_t i = 0; i < view.value().chunks().size(); ++i) {
     EXPECT_TRUE(view.value().decode_chunk(i, dps).ok());
     Status added = scene.renderer->add_chunk(std::uint32_t(i), view.value().chunks()[i], dps);
     EXPECT_TRUE(added.ok()) << added.error().describe();
   }
-  Result<ReferenceMesh> mesh = tessellate_model(model, 96);
+  Result<ReferenceMesh> mesh = tessellate_model(relative_to(model, scene.origin), 96);
   EXPECT_TRUE(mesh.ok());
   if (mesh) {
     EXPECT_TRUE(scene.renderer->set_reference(mesh.value()).ok());
@@ -99,15 +102,22 @@ Scene make_scene(const std::string& model_name, const SamplingParams& params) {
   return model ? make_scene(model.value(), params) : Scene{};
 }
 
-Image render(Scene& scene, Path path, const std::string& view, int width = 800, int height = 600) {
-  Camera camera;
-  EXPECT_TRUE(camera_for_view(view, scene.lo, scene.hi, double(width) / height, camera));
+// Draws from a world camera as dpview does: moved into the scene's frame in
+// double, the light placed from that relative camera.
+Image render(Scene& scene, Path path, const Camera& world, int width = 800, int height = 600) {
+  const Camera camera = relative_camera(world, scene.origin);
   FrameSettings settings;
   settings.path = path;
   settings.light_position = default_light_position(camera);
   Result<FrameStats> stats = scene.renderer->draw(camera, settings, width, height);
   EXPECT_TRUE(stats.ok()) << stats.error().describe();
   return scene.renderer->read_color();
+}
+
+Image render(Scene& scene, Path path, const std::string& view, int width = 800, int height = 600) {
+  Camera camera;
+  EXPECT_TRUE(camera_for_view(view, scene.origin + scene.lo, scene.origin + scene.hi, double(width) / height, camera));
+  return render(scene, path, camera, width, height);
 }
 
 ImageComparison compare(const Image& test, const Image& reference, const char* label) {
@@ -202,6 +212,66 @@ TEST(Render, SimplifiedTeapotInRawAndDpqMatchesReference) {
     EXPECT_LT(r.holes, 0.001) << e.view;
     EXPECT_LT(std::fabs(q.psnr_foreground - r.psnr_foreground), 0.5) << e.view;
     EXPECT_LT(std::fabs(q.psnr_interior - r.psnr_interior), 0.5) << e.view;
+  }
+}
+
+// Scale and offset (issue 8): the simplified dpq teapot scaled by 1e-6 and
+// 1e6 and moved 1e6 from the origin, each drawn from the camera that sees it
+// as the unmoved one is seen (eye, target and depth range mapped the same
+// way), against the unmoved teapot's picture, DPs and reference alike. The
+// camera is world, in double; the renderer gets it relative to the store's
+// origin, so no float on the GPU holds a coordinate near 1e6 (in world floats
+// the moved teapot's positions would round to 0.06 units, a few pixels here).
+// Measured on llvmpipe (grid 40, simplified, dpq; PSNR foreground / interior
+// against the unmoved teapot): dp 40.2 / 41.4 (scale 1e-6), 41.7 / 43.5
+// (1e6), 39.9 / 40.9 (offset 1e6), SSIM 0.996: dpq quantises the scaled
+// models' positions a little differently (1e-5 of the diagonal), which moves a
+// few rectangle edges by a pixel; reference 91.3 / 90.9, 88.6 / 89.3,
+// 88.0 / 90.3 (max difference 1 level). Bounds 3 dB and 8 dB lower. World
+// floats at 1e6 (0.06 units, about 4 px here) would fail both.
+TEST(Render, ScaledAndMovedTeapotLooksTheSame) {
+  const Model teapot = load_model("teapot").value();
+  SamplingParams params;
+  params.grid = 40;
+  auto store_of = [&](const Model& model) {
+    const SampledModel sampled = sample_model(model, params).value();
+    const SampledModel kept = select_dps(sampled, simplify(model, sampled, SimplifyParams{}).value().kept);
+    return serialize_store(build_store_contents(kept, "teapot", Codec::dpq).value()).value();
+  };
+  Image base_dp, base_reference;
+  Camera camera;
+  {
+    Scene base = make_store_scene(teapot, store_of(teapot), params.epsilon);
+    ASSERT_TRUE(base.renderer);
+    ASSERT_TRUE(camera_for_view("three-quarter", base.origin + base.lo, base.origin + base.hi, 800.0 / 600.0, camera));
+    base_dp = render(base, Path::dp, camera);
+    base_reference = render(base, Path::reference, camera);
+  }
+  struct Case {
+    const char* label;
+    double scale;
+    glm::dvec3 offset;
+  };
+  for (const Case& c : {Case{"scale 1e-6", 1e-6, glm::dvec3(0.0)}, Case{"scale 1e6", 1e6, glm::dvec3(0.0)},
+                        Case{"offset 1e6", 1.0, glm::dvec3(577350.2691896258, -577350.2691896258, 577350.2691896258)}}) {
+    const Model moved = transformed_model(teapot, c.scale, c.offset);
+    Scene scene = make_store_scene(moved, store_of(moved), params.epsilon);
+    ASSERT_TRUE(scene.renderer) << c.label;
+    Camera equivalent = camera;
+    equivalent.eye = c.scale * camera.eye + c.offset;
+    equivalent.target = c.scale * camera.target + c.offset;
+    equivalent.z_near = c.scale * camera.z_near;
+    equivalent.z_far = c.scale * camera.z_far;
+    const ImageComparison dp =
+        compare(render(scene, Path::dp, equivalent), base_dp, (std::string(c.label) + " dp").c_str());
+    const ImageComparison reference = compare(render(scene, Path::reference, equivalent), base_reference,
+                                              (std::string(c.label) + " reference").c_str());
+    EXPECT_GE(dp.psnr_foreground, 37.0) << c.label;
+    EXPECT_GE(dp.psnr_interior, 38.0) << c.label;
+    EXPECT_GT(dp.ssim, 0.99) << c.label;
+    EXPECT_LT(dp.holes, 0.001) << c.label;
+    EXPECT_GE(reference.psnr_foreground, 80.0) << c.label;
+    EXPECT_GE(reference.psnr_interior, 80.0) << c.label;
   }
 }
 

@@ -26,6 +26,8 @@ struct ReferenceMesh {
 // edges included (collapsed edges get the exact limit normal). Normals face
 // outward as dp::sample_model's default orientation does (positive signed
 // volume), so reference and DP renders of a model agree. grid in [1, 4096].
+// Positions are the model's: tessellate relative_to(model, store origin) to
+// draw it with a store's DPs.
 Result<ReferenceMesh> tessellate_model(const Model& model, int grid);
 
 } // namespace dp::render

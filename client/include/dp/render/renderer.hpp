@@ -52,7 +52,7 @@ struct RendererConfig {
 struct FrameSettings {
   Path path = Path::dp;
   LightMode light = LightMode::both;
-  glm::vec3 light_position{0.0f}; // point light, world units
+  glm::vec3 light_position{0.0f}; // point light, in the DPs' frame (world minus the store's origin)
   float shininess = 32.0f;        // Blinn-Phong exponent
   float ambient = 0.08f;          // fraction of the diffuse colour added unlit
   // Colours of the reference surface (DPs and splats carry their own).
@@ -92,7 +92,9 @@ public:
   // Rebuilds the normal maps when the DPs' epsilon changes.
   virtual Status set_epsilon(double epsilon) = 0;
 
-  // Draws one frame of width x height pixels. Fails for a bad size, or for
+  // Draws one frame of width x height pixels. The camera is in the DPs' frame
+  // (relative_camera(world camera, store origin)), as are the chunk bounds it
+  // culls with and the reference mesh. Fails for a bad size, or for
   // Path::reference without a reference mesh.
   virtual Result<FrameStats> draw(const Camera& camera, const FrameSettings& settings, int width, int height) = 0;
 
