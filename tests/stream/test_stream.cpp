@@ -310,15 +310,19 @@ TEST(Stream, HostileClientsAreLoggedAndDroppedWhileOthersComplete) {
       << server.log.joined();
 }
 
+// The next major version, and the previous one (1.x: ModelInfo without the origin).
 TEST(Stream, AnotherMajorVersionGetsAnErrorItCanPrint) {
   RunningServer server;
-  RawClient c(server.port());
-  c.send(protocol::Hello{protocol::k_protocol_major + 1, 0, 1u << 20, "future"});
-  const std::optional<protocol::Message> m = c.read_message();
-  ASSERT_TRUE(m && std::holds_alternative<protocol::ErrorMessage>(*m));
-  EXPECT_EQ(std::get<protocol::ErrorMessage>(*m).code, protocol::Refusal::unsupported_version);
-  EXPECT_NE(std::get<protocol::ErrorMessage>(*m).text.find("protocol 2.0"), std::string::npos);
-  EXPECT_TRUE(c.closed_by_peer());
+  for (std::uint16_t major : {std::uint16_t(protocol::k_protocol_major + 1), std::uint16_t(protocol::k_protocol_major - 1)}) {
+    RawClient c(server.port());
+    c.send(protocol::Hello{major, 0, 1u << 20, "other"});
+    const std::optional<protocol::Message> m = c.read_message();
+    ASSERT_TRUE(m && std::holds_alternative<protocol::ErrorMessage>(*m)) << major;
+    EXPECT_EQ(std::get<protocol::ErrorMessage>(*m).code, protocol::Refusal::unsupported_version);
+    EXPECT_NE(std::get<protocol::ErrorMessage>(*m).text.find("protocol " + std::to_string(major) + ".0"),
+              std::string::npos);
+    EXPECT_TRUE(c.closed_by_peer());
+  }
 }
 
 TEST(Stream, MessagesOutOfOrderAreRefused) {
