@@ -224,11 +224,12 @@ TEST(Render, SimplifiedTeapotInRawAndDpqMatchesReference) {
 // the moved teapot's positions would round to 0.06 units, a few pixels here).
 // Measured on llvmpipe (grid 40, simplified, dpq; PSNR foreground / interior
 // against the unmoved teapot): dp 40.2 / 41.4 (scale 1e-6), 41.7 / 43.5
-// (1e6), 39.9 / 40.9 (offset 1e6), SSIM 0.996: dpq quantises the scaled
-// models' positions a little differently (1e-5 of the diagonal), which moves a
-// few rectangle edges by a pixel; reference 91.3 / 90.9, 88.6 / 89.3,
-// 88.0 / 90.3 (max difference 1 level). Bounds 3 dB and 8 dB lower. World
-// floats at 1e6 (0.06 units, about 4 px here) would fail both.
+// (1e6), 39.9 / 40.9 (offset 1e6), SSIM 0.996: the dpq stores differ by a
+// few bytes (positions quantised to 1e-5 of the diagonal land a little
+// differently), most likely moving a few rectangle edges by a pixel; reference 91.3 / 90.9, 88.6 / 89.3,
+// 88.0 / 90.3 (max difference 1 level). Bounds 3 dB and 8 dB lower. With
+// the origin forced to 0 (world floats on the GPU, 0.06-unit steps at 1e6)
+// the moved teapot measured 8.4 dB (dp) and 7.6 dB (reference), SSIM 0.2-0.3.
 TEST(Render, ScaledAndMovedTeapotLooksTheSame) {
   const Model teapot = load_model("teapot").value();
   SamplingParams params;
