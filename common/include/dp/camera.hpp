@@ -22,13 +22,13 @@ struct Camera {
 };
 
 glm::dmat4 view_matrix(const Camera& camera);
+glm::dmat4 projection_matrix(const Camera& camera);
 
 // The camera in the frame whose origin sits at world `origin` (eye and target
 // minus origin, in double). Renderers and servers take cameras in a store's
 // frame, so the view matrix, and every float the GPU sees, holds positions
 // relative to the store's origin, not world coordinates that round at 1e6.
 Camera relative_camera(const Camera& world, const glm::dvec3& origin);
-glm::dmat4 projection_matrix(const Camera& camera);
 
 // The six inward-facing planes (a,b,c,d), a point p inside when a p.x + b p.y + c p.z + d >= 0.
 struct Frustum {

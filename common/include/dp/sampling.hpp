@@ -72,8 +72,9 @@ struct SampledModel {
   glm::dvec3 origin{0.0};               // model_origin() of the sampled model
 };
 
-// Samples every patch of relative_to(model, model_origin(model)). Fails (never emits NaN/Inf) when a parameter is out of
-// range or a sample has no finite frame; the error names the patch and (u,v).
+// Samples every patch of relative_to(model, model_origin(model)). Fails
+// (never emits NaN/Inf) when a parameter is out of range or a sample has no
+// finite frame; the error names the patch and (u,v).
 Result<SampledModel> sample_model(const Model& model, const SamplingParams& params);
 
 // Turns a DP's normal around, keeping the frame right-handed and the

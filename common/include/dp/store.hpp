@@ -9,11 +9,6 @@
 //               all zero for other codecs; 1.0 files have zeros there), the
 //               origin (bytes 216..239: three float64, finite; added in 1.2),
 //               reserved zeros, header checksum (XXH3 of bytes 0..247)
-// Every position in the store (DPs, model and chunk bounds) is relative to the
-// origin: world = origin + position, so float32 positions keep their
-// precision however far from the world origin the model lies. 1.0 and 1.1
-// files are read with origin 0 (their positions are world positions, and
-// those bytes are reserved zeros there).
 //   chunk table chunk_count entries of 96 bytes: chunk id, patch id, DP count,
 //               bounds, normal cone, payload offset and length, payload checksum
 //   payloads    one per chunk, in table order
@@ -21,6 +16,12 @@
 // length before touching a payload; payload checksums are checked on decode
 // (or all at once by verify_all()). Writers write a temporary file in the
 // target directory, fsync it and rename it into place.
+//
+// Every position in the store (DPs, model and chunk bounds) is relative to the
+// origin: world = origin + position, so float32 positions keep their
+// precision however far from the world origin the model lies. 1.0 and 1.1
+// files are read with origin 0 (their positions are world positions, and
+// those bytes are reserved zeros there).
 #pragma once
 
 #include <dp/codec_dpq.hpp>
