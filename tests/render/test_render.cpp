@@ -1,6 +1,7 @@
 // Headless render tests on whatever OpenGL 4.5 the machine has (llvmpipe in CI):
 // DP renders against the exact reference surface of the same camera.
 // Thresholds come from measurement on llvmpipe with a margin (see each test).
+#include "../lib/random_model.hpp"
 #include <dp/model_io.hpp>
 #include <dp/render/gl_context.hpp>
 #include <dp/render/image_compare.hpp>
@@ -310,6 +311,41 @@ TEST(Render, DpBeatsEverySplatAtTheSameSparseCount) {
 }
 
 TEST(Render, DpBeatsEverySplatAtThePapersCount) { expect_dp_beats(teapot_params()); }
+
+// The random folded patches of the stress tests, sampled and drawn on every
+// path from two views: every foreground pixel's normal is a finite unit
+// vector, so no NaN or Inf from flat, umbilic, hyperbolic or near-singular DPs
+// reaches the shading (a NaN would also compare as never equal to anything).
+TEST(Render, RandomPatchesRenderFinite) {
+  SamplingParams params;
+  params.grid = 8;
+  Scene scene = make_scene(test::random_bicubic_model(300, 7), params);
+  ASSERT_TRUE(scene.renderer);
+  for (const char* view : {"front", "three-quarter"}) {
+    Camera camera;
+    ASSERT_TRUE(camera_for_view(view, scene.origin + scene.lo, scene.origin + scene.hi, 4.0 / 3.0, camera));
+    for (Path path : {Path::dp, Path::dp_analytic, Path::square, Path::rect, Path::ellipse, Path::reference}) {
+      FrameSettings settings;
+      settings.path = path;
+      settings.write_normals = true;
+      const Camera drawn = relative_camera(camera, scene.origin);
+      settings.light_position = default_light_position(drawn);
+      ASSERT_TRUE(scene.renderer->draw(drawn, settings, 400, 300).ok());
+      const Result<NormalImage> normals = scene.renderer->read_normals();
+      ASSERT_TRUE(normals.ok()) << normals.error().describe();
+      std::size_t foreground = 0, bad = 0;
+      for (std::size_t i = 0; i + 2 < normals.value().xyz.size(); i += 3) {
+        const float* n = &normals.value().xyz[i];
+        const double len2 = double(n[0]) * n[0] + double(n[1]) * n[1] + double(n[2]) * n[2];
+        if (len2 == 0.0) continue; // background
+        ++foreground;
+        if (!std::isfinite(len2) || std::fabs(len2 - 1.0) > 1e-3) ++bad;
+      }
+      EXPECT_GT(foreground, 1000u) << view << " " << path_name(path);
+      EXPECT_EQ(bad, 0u) << view << " " << path_name(path);
+    }
+  }
+}
 
 // Flat DPs (k = 0: rho would be 0 / 0), umbilic DPs and collapsed patch edges
 // (sphere8's poles) must shade like the exact surface everywhere: a NaN or a

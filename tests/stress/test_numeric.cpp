@@ -3,6 +3,7 @@
 // patches, and near-degenerate input through the whole pipeline
 // (sample -> simplify -> dpq encode -> decode). Every case either gives
 // finite DPs or a named error; none may give NaN/Inf or hang.
+#include "../lib/random_model.hpp"
 #include "../unit/analytic_surfaces.hpp"
 
 #include <dp/codec.hpp>
@@ -302,18 +303,10 @@ TEST(StressNumeric, RandomBezierPatchesMatchLongDoubleReference) {
   EXPECT_GT(checked, patches * points_per_patch * 9 / 10);
 }
 
-// Random bicubic patches as one model, through the whole pipeline: no NaN/Inf anywhere.
+// Random bicubic patches as one model, through sampling, simplification and the
+// codec: no NaN/Inf anywhere (RandomPatchesRenderFinite in the render tests draws them).
 TEST(StressNumeric, RandomModelPipelineStaysFinite) {
-  std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> coord(-1.0, 1.0);
-  Model model;
-  model.name = "random";
-  for (int p = 0; p < 300; ++p) {
-    std::vector<glm::dvec3> pts;
-    for (int i = 0; i < 16; ++i) pts.emplace_back(coord(rng), coord(rng), coord(rng));
-    model.patches.push_back(make_bezier_patch(3, 3, pts).value());
-  }
-  const Built b = build(model, 8);
+  const Built b = build(test::random_bicubic_model(300, 7), 8);
   EXPECT_FALSE(b.dps.dps.empty());
   EXPECT_EQ(count_nonfinite(b.dps.dps), 0u);
   EXPECT_EQ(b.decoded.size(), b.dps.dps.size());
