@@ -33,6 +33,9 @@ Result<StoreContents> build_store_contents(const SampledModel& sampled, const st
   }
   if (codec == Codec::dpq) h.dpq = dpq_params_for(std::max(glm::length(h.bounds_max - h.bounds_min), 1e-30), dpq_bounds);
   std::vector<DifferentialPoint> decoded;
+  // Every chunk is encoded against the same header (the baselines derive their
+  // error bounds from its diagonal); the decoded bounds replace it at the end.
+  glm::dvec3 decoded_min = h.bounds_min, decoded_max = h.bounds_max;
   for (std::uint32_t p = 0; p + 1 < sampled.patch_first.size(); ++p) {
     const std::span<const DifferentialPoint> dps(sampled.dps.data() + sampled.patch_first[p],
                                                  sampled.patch_first[p + 1] - sampled.patch_first[p]);
@@ -48,12 +51,14 @@ Result<StoreContents> build_store_contents(const SampledModel& sampled, const st
       return make_error(s.error().code, "patch " + std::to_string(p) + ": round trip: " + s.error().message);
     describe_chunk(decoded, info);
     if (!decoded.empty()) {
-      h.bounds_min = p == 0 ? glm::dvec3(info.bounds_min) : glm::min(h.bounds_min, glm::dvec3(info.bounds_min));
-      h.bounds_max = p == 0 ? glm::dvec3(info.bounds_max) : glm::max(h.bounds_max, glm::dvec3(info.bounds_max));
+      decoded_min = p == 0 ? glm::dvec3(info.bounds_min) : glm::min(decoded_min, glm::dvec3(info.bounds_min));
+      decoded_max = p == 0 ? glm::dvec3(info.bounds_max) : glm::max(decoded_max, glm::dvec3(info.bounds_max));
     }
     contents.chunks.push_back(info);
     contents.payloads.push_back(std::move(payload).value());
   }
+  h.bounds_min = decoded_min;
+  h.bounds_max = decoded_max;
   h.chunk_count = std::uint32_t(contents.chunks.size());
   return contents;
 }
