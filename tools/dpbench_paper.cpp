@@ -188,10 +188,11 @@ public:
     return {};
   }
 
-  // The exact surface of a model, for Path::reference (tessellated once per model).
+  // The exact surface of a model, for Path::reference (tessellated once per
+  // model), in the frame its sampled DPs are drawn in: relative to model_origin.
   Status set_reference(const Model& model) {
     if (model.name == reference_model_) return {};
-    Result<ReferenceMesh> mesh = tessellate_model(model, k_reference_grid);
+    Result<ReferenceMesh> mesh = tessellate_model(relative_to(model, model_origin(model)), k_reference_grid);
     if (!mesh) return mesh.error();
     if (Status s = renderer_->set_reference(mesh.value()); !s) return s;
     reference_model_ = model.name;
