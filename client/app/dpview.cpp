@@ -54,14 +54,6 @@ std::optional<glm::dvec3> parse_vec3(const std::string& text) {
   return v;
 }
 
-// Near and far planes that bracket the box's bounding sphere from the eye.
-void fit_depth_range(Camera& camera, const glm::dvec3& lo, const glm::dvec3& hi) {
-  const double radius = std::max(0.5 * glm::length(hi - lo), 1e-12);
-  const double distance = glm::length(0.5 * (lo + hi) - camera.eye);
-  camera.z_far = distance + 1.5 * radius;
-  camera.z_near = std::max(distance - 1.5 * radius, 1e-4 * camera.z_far);
-}
-
 bool same_camera(const Camera& a, const Camera& b) {
   return a.eye == b.eye && a.target == b.target && a.up == b.up && a.fov_y_degrees == b.fov_y_degrees &&
          a.aspect == b.aspect;

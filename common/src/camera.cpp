@@ -102,9 +102,15 @@ bool camera_for_view(std::string_view name, const glm::dvec3& lo, const glm::dve
   camera.target = centre;
   camera.eye = centre + distance * dir;
   camera.up = up;
-  camera.z_near = std::max(distance - 1.5 * radius, 1e-3 * distance);
-  camera.z_far = distance + 1.5 * radius;
+  fit_depth_range(camera, lo, hi);
   return true;
+}
+
+void fit_depth_range(Camera& camera, const glm::dvec3& box_min, const glm::dvec3& box_max) {
+  const double radius = std::max(0.5 * glm::length(box_max - box_min), 1e-12);
+  const double distance = glm::length(0.5 * (box_min + box_max) - camera.eye);
+  camera.z_far = distance + 1.5 * radius;
+  camera.z_near = std::max(distance - 1.5 * radius, 1e-4 * camera.z_far);
 }
 
 } // namespace dp

@@ -28,11 +28,8 @@ Result<protocol::View> view_for_spec(std::string_view spec, const StoreHeader& m
     return make_error(ErrorCode::invalid_argument,
                       "view '" + std::string(spec) +
                           "': expected front, back, left, right, top, bottom or three-quarter, optionally @FACTOR");
-  const double radius = std::max(0.5 * glm::length(model.bounds_max - model.bounds_min), 1e-12);
-  const double distance = factor * glm::length(c.eye - c.target);
   c.eye = c.target + factor * (c.eye - c.target);
-  c.z_near = std::max(distance - 1.5 * radius, 1e-3 * distance);
-  c.z_far = distance + 1.5 * radius;
+  fit_depth_range(c, model.bounds_min, model.bounds_max);
   return view;
 }
 

@@ -52,6 +52,11 @@ bool cone_faces_away(const glm::dvec3& box_min, const glm::dvec3& box_max, const
 double projected_radius_pixels(const Camera& camera, const glm::dvec3& box_min, const glm::dvec3& box_max,
                                double viewport_height_pixels);
 
+// Near and far planes that bracket the box's bounding sphere (1.5 radii about
+// its centre) from camera.eye; the near plane stays at least 1e-4 of the far
+// one, which keeps a 24-bit depth buffer's precision when the eye is inside.
+void fit_depth_range(Camera& camera, const glm::dvec3& box_min, const glm::dvec3& box_max);
+
 // A camera that frames the box from a named direction: "front" (-y), "back",
 // "left" (-x), "right", "top" (+z), "bottom", "three-quarter" (front-right,
 // above). Returns false for an unknown name. z is up; near/far bracket the box.
