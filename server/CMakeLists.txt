@@ -4,7 +4,9 @@ add_library(dp_server STATIC
   catalog.cpp chunk_scheduler.cpp connection.cpp connection_manager.cpp request_handler.cpp server.cpp
   session_machine.cpp)
 target_include_directories(dp_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(dp_server PUBLIC dp_protocol asio)
+# The catalog builds a missing store from a built-in model (dp::builder).
+target_link_libraries(dp_server PUBLIC dp_protocol dp_builder asio)
 
 add_executable(dpserve main.cpp)
 target_link_libraries(dpserve PRIVATE dp_server CLI11::CLI11)
+dp_install(dpserve)

@@ -3,7 +3,7 @@ include(GoogleTest)
 # All unit tests in one binary: one link step, one discovery pass.
 file(GLOB unit_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
 add_executable(dp_unit_tests ${unit_sources})
-target_link_libraries(dp_unit_tests PRIVATE dp_common dp_client dp_protocol dp_server GTest::gtest_main)
+target_link_libraries(dp_unit_tests PRIVATE dp_builder dp_simplify dp_client dp_protocol dp_server GTest::gtest_main)
 target_compile_definitions(dp_unit_tests PRIVATE DP_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/data/models")
 gtest_discover_tests(dp_unit_tests TEST_FILTER "-SimplifyTeapot.*" PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
@@ -12,13 +12,17 @@ add_test(NAME simplify.teapot COMMAND dp_unit_tests --gtest_filter=SimplifyTeapo
 set_tests_properties(simplify.teapot PROPERTIES LABELS simplify ENVIRONMENT DP_SLOW_TESTS=1 TIMEOUT 600)
 
 # Command-line behaviour of the tools, through their real binaries.
+# find_package(dpstream) from a separate project against an installed copy.
+add_test(NAME cmake.consumer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(cmake.consumer PROPERTIES TIMEOUT 600)
+
 add_test(NAME cli.tools COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_tools.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(cli.tools PROPERTIES LABELS cli TIMEOUT 300)
 
 # Headless OpenGL render tests (EGL; llvmpipe without a GPU). Not run under the
 # sanitizers (Mesa's driver is not instrumented), so labelled `render`, not `unit`.
 add_executable(dp_render_tests render/test_render.cpp)
-target_link_libraries(dp_render_tests PRIVATE dp_render GTest::gtest_main)
+target_link_libraries(dp_render_tests PRIVATE dp_render dp_builder dp_simplify GTest::gtest_main)
 gtest_discover_tests(dp_render_tests PROPERTIES LABELS render TIMEOUT 300 DISCOVERY_TIMEOUT 60)
 add_test(NAME cli.view COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_view.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(cli.view PROPERTIES LABELS "cli;render" TIMEOUT 300)
@@ -44,7 +48,7 @@ add_subdirectory(bench)
 # Stress: numerical robustness (one gtest binary) and faults through the real binaries (loopback only).
 file(GLOB stress_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stress/*.cpp)
 add_executable(dp_stress_tests ${stress_sources})
-target_link_libraries(dp_stress_tests PRIVATE dp_common GTest::gtest_main)
+target_link_libraries(dp_stress_tests PRIVATE dp_builder dp_simplify GTest::gtest_main)
 gtest_discover_tests(dp_stress_tests PROPERTIES LABELS stress TIMEOUT 300 DISCOVERY_TIMEOUT 60)
 add_test(NAME stress.faults COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stress/test_faults.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(stress.faults PROPERTIES LABELS stress TIMEOUT 300)

@@ -1,8 +1,14 @@
-foreach(tool dpbuild dpinfo dpbench)
-  add_executable(${tool} ${tool}.cpp)
-  target_link_libraries(${tool} PRIVATE dp_common CLI11::CLI11 nlohmann_json::nlohmann_json)
-endforeach()
+# dpbuild: model to store; dpinfo: inspect and check a store; dpbench: the
+# codec table, and with the client the paper's tables (--paper, headless).
+add_executable(dpbuild dpbuild.cpp)
+target_link_libraries(dpbuild PRIVATE dp_builder dp_simplify CLI11::CLI11 nlohmann_json::nlohmann_json)
 
-# --paper renders headless: the paper's tables (dpbench_paper.cpp).
-target_sources(dpbench PRIVATE dpbench_paper.cpp)
-target_link_libraries(dpbench PRIVATE dp_render)
+add_executable(dpinfo dpinfo.cpp)
+target_link_libraries(dpinfo PRIVATE dp_codec dp_simplify CLI11::CLI11 nlohmann_json::nlohmann_json)
+dp_install(dpbuild dpinfo)
+
+if(DP_BUILD_CLIENT)
+  add_executable(dpbench dpbench.cpp dpbench_paper.cpp)
+  target_link_libraries(dpbench PRIVATE dp_builder dp_simplify dp_render CLI11::CLI11 nlohmann_json::nlohmann_json)
+  dp_install(dpbench)
+endif()

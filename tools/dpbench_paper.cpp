@@ -1,6 +1,7 @@
 #include "dpbench_paper.hpp"
 
 #include <dp/camera.hpp>
+#include <dp/codec.hpp>
 #include <dp/codec_dpq.hpp>
 #include <dp/model_io.hpp>
 #include <dp/render/frame_timing.hpp>
@@ -179,7 +180,7 @@ public:
     std::vector<DifferentialPoint> dps;
     for (std::size_t i = 0; i < view.value().chunks().size(); ++i) {
       const ChunkInfo& info = view.value().chunks()[i];
-      if (Status s = view.value().decode_chunk(i, dps); !s) return s;
+      if (Status s = dp::decode_chunk(view.value(), i, dps); !s) return s;
       if (Status s = renderer_->add_chunk(info.chunk_id, info, dps); !s) return s;
       held_.push_back(info.chunk_id);
     }

@@ -1,4 +1,5 @@
 // dpbuild: sample a model into differential points and write a .dps store.
+#include <dp/codec.hpp>
 #include <dp/model_check.hpp>
 #include <dp/model_io.hpp>
 #include <dp/sampling.hpp>
@@ -126,7 +127,7 @@ int main(int argc, char** argv) {
     if (!view) return fail(view.error());
     std::vector<dp::DifferentialPoint> decoded, chunk;
     for (std::size_t i = 0; i < view.value().chunks().size(); ++i) {
-      if (dp::Status st = view.value().decode_chunk(i, chunk); !st) return fail(st.error());
+      if (dp::Status st = dp::decode_chunk(view.value(), i, chunk); !st) return fail(st.error());
       decoded.insert(decoded.end(), chunk.begin(), chunk.end());
     }
     dp::Result<dp::ModelCheck> c = dp::check_model(dp::relative_to(model.value(), s.origin), decoded, s.flipped, s.epsilon,

@@ -1,6 +1,7 @@
 // dpinfo: figures of an existing .dps store, optionally with a full checksum
 // pass, its holes against the true surface (--holes), or its errors against
 // another store of the same DPs (--compare).
+#include <dp/codec.hpp>
 #include <dp/compare.hpp>
 #include <dp/coverage.hpp>
 #include <dp/model_io.hpp>
@@ -48,7 +49,7 @@ int main(int argc, char** argv) {
   std::size_t bad_chunks = 0;
   std::vector<dp::DifferentialPoint> chunk, all;
   for (std::size_t i = 0; i < view.chunks().size(); ++i) {
-    dp::Status s = view.decode_chunk(i, chunk);
+    dp::Status s = dp::decode_chunk(view, i, chunk);
     if (!s) {
       ++bad_chunks;
       std::fprintf(stderr, "dpinfo: error: %s\n", s.error().describe().c_str());
@@ -106,7 +107,7 @@ int main(int argc, char** argv) {
     std::vector<dp::DifferentialPoint> ref, oth;
     for (std::size_t i = 0; i < view.chunks().size(); ++i) {
       for (auto [v, out] : {std::pair{&view, &ref}, std::pair{&ov, &oth}}) {
-        if (dp::Status s = v->decode_chunk(i, *out); !s) {
+        if (dp::Status s = dp::decode_chunk(*v, i, *out); !s) {
           std::fprintf(stderr, "dpinfo: error: %s\n", s.error().describe().c_str());
           return 2;
         }

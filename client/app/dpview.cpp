@@ -3,6 +3,7 @@
 // it streams the model from a dpserve instead: a network thread receives and
 // decodes chunks, and every frame adds what arrived and draws what it holds.
 #include <dp/camera.hpp>
+#include <dp/codec.hpp>
 #include <dp/model_io.hpp>
 #include <dp/net/endpoint.hpp>
 #include <dp/net/receiver.hpp>
@@ -279,7 +280,7 @@ int main(int argc, char** argv) {
     std::vector<DifferentialPoint> dps;
     const StoreView& view = store->view();
     for (std::size_t i = 0; i < view.chunks().size(); ++i) {
-      if (Status s = view.decode_chunk(i, dps); !s) return fail(s.error());
+      if (Status s = dp::decode_chunk(view, i, dps); !s) return fail(s.error());
       if (Status s = renderer.add_chunk(view.chunks()[i].chunk_id, view.chunks()[i], dps); !s) return fail(s.error());
     }
   }

@@ -1,7 +1,7 @@
 add_executable(dp_bench_sampling bench_sampling.cpp)
-target_link_libraries(dp_bench_sampling PRIVATE dp_common benchmark::benchmark)
+target_link_libraries(dp_bench_sampling PRIVATE dp_surface benchmark::benchmark)
 add_executable(dp_bench_codecs bench_codecs.cpp)
-target_link_libraries(dp_bench_codecs PRIVATE dp_common benchmark::benchmark)
+target_link_libraries(dp_bench_codecs PRIVATE dp_builder benchmark::benchmark)
 
 # dpbench --paper --quick, checked for complete and finite results (label bench, not unit:
 # it renders for about a minute).

@@ -11,7 +11,7 @@
 # bounded time from the same corpora.
 
 add_executable(dp_fuzz_seeds fuzz_seeds.cpp)
-target_link_libraries(dp_fuzz_seeds PRIVATE dp_common dp_protocol)
+target_link_libraries(dp_fuzz_seeds PRIVATE dp_builder dp_protocol)
 
 set(dp_fuzz_seed_dir ${CMAKE_CURRENT_BINARY_DIR}/seeds)
 add_test(NAME fuzz.seeds
@@ -40,8 +40,8 @@ if(DP_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   message(FATAL_ERROR "DP_FUZZ needs clang (libFuzzer): configure with CXX=clang++-14")
 endif()
 dp_fuzz_target(frame dp_protocol)
-dp_fuzz_target(chunk_decoder GENERATED dp_common)
-dp_fuzz_target(model_bpt GENERATED dp_common)
-dp_fuzz_target(model_obj GENERATED dp_common)
-dp_fuzz_target(store GENERATED dp_common)
+dp_fuzz_target(chunk_decoder GENERATED dp_codec)
+dp_fuzz_target(model_bpt GENERATED dp_surface)
+dp_fuzz_target(model_obj GENERATED dp_surface)
+dp_fuzz_target(store GENERATED dp_codec)
 dp_fuzz_target(session GENERATED dp_server)

@@ -66,7 +66,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       (void)v.verify_chunk(i);
       continue;
     }
-    const dp::Status s = v.decode_chunk(i, dps);
+    const dp::Status s = dp::decode_chunk(v, i, dps);
     if (!s) {
       if (s.error().message.empty()) std::abort();
       continue;

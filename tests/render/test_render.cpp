@@ -2,6 +2,7 @@
 // DP renders against the exact reference surface of the same camera.
 // Thresholds come from measurement on llvmpipe with a margin (see each test).
 #include "../lib/random_model.hpp"
+#include <dp/codec.hpp>
 #include <dp/model_io.hpp>
 #include <dp/render/gl_context.hpp>
 #include <dp/render/image_compare.hpp>
@@ -85,7 +86,7 @@ Scene make_store_scene(const Model& model, const std::vector<std::uint8_t>& byte
   scene.origin = view.value().header().origin;
   std::vector<DifferentialPoint> dps;
   for (std::size_t i = 0; i < view.value().chunks().size(); ++i) {
-    EXPECT_TRUE(view.value().decode_chunk(i, dps).ok());
+    EXPECT_TRUE(dp::decode_chunk(view.value(), i, dps).ok());
     Status added = scene.renderer->add_chunk(std::uint32_t(i), view.value().chunks()[i], dps);
     EXPECT_TRUE(added.ok()) << added.error().describe();
   }

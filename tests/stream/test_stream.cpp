@@ -5,6 +5,7 @@
 
 #include <dp/bytes.hpp>
 #include <dp/camera.hpp>
+#include <dp/codec.hpp>
 #include <dp/net/view_spec.hpp>
 #include <dp/protocol/messages.hpp>
 
@@ -149,7 +150,7 @@ TEST(Stream, StreamedChunksEqualTheStoreByteForByte) {
     seen[c.chunk] = true;
     const std::span<const std::uint8_t> stored = store.payload(c.chunk);
     ASSERT_TRUE(std::equal(c.payload.begin(), c.payload.end(), stored.begin(), stored.end())) << "chunk " << c.chunk;
-    ASSERT_TRUE(store.decode_chunk(c.chunk, local).ok());
+    ASSERT_TRUE(dp::decode_chunk(store, c.chunk, local).ok());
     ASSERT_EQ(c.dps.size(), local.size());
     for (std::size_t i = 0; i < local.size(); ++i) ASSERT_TRUE(bitwise_equal(c.dps[i], local[i])) << c.chunk << "/" << i;
     EXPECT_EQ(c.info.checksum, store.chunks()[c.chunk].checksum);

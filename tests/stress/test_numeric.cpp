@@ -58,7 +58,7 @@ Built build(const Model& model, int grid) {
   b.origin = view.value().header().origin;
   for (std::size_t i = 0; i < view.value().chunks().size(); ++i) {
     std::vector<DifferentialPoint> chunk;
-    const Status st = view.value().decode_chunk(i, chunk);
+    const Status st = dp::decode_chunk(view.value(), i, chunk);
     EXPECT_TRUE(st.ok()) << (st.ok() ? "" : st.error().describe());
     b.decoded.insert(b.decoded.end(), chunk.begin(), chunk.end());
   }
@@ -374,7 +374,7 @@ void expect_handled_or_refused(const Model& model, const char* what, std::uint64
   ASSERT_TRUE(view.ok()) << view.error().describe();
   for (std::size_t i = 0; i < view.value().chunks().size(); ++i) {
     std::vector<DifferentialPoint> chunk;
-    ASSERT_TRUE(view.value().decode_chunk(i, chunk).ok()) << what;
+    ASSERT_TRUE(dp::decode_chunk(view.value(), i, chunk).ok()) << what;
     EXPECT_EQ(count_nonfinite(chunk), 0u) << what;
   }
 }

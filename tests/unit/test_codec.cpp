@@ -254,7 +254,7 @@ TEST(Store, DpqStoreRoundTripAndHeaderParams) {
   EXPECT_EQ(view.header().codec, Codec::dpq);
   EXPECT_EQ(view.header().dpq, contents.header.dpq);
   std::vector<DifferentialPoint> dps;
-  for (std::size_t i = 0; i < view.chunks().size(); ++i) EXPECT_TRUE(view.decode_chunk(i, dps).ok());
+  for (std::size_t i = 0; i < view.chunks().size(); ++i) EXPECT_TRUE(dp::decode_chunk(view, i, dps).ok());
   // dpq parameters on a raw store are refused when writing.
   StoreContents raw = build_store_contents(s, "teapot", Codec::raw).value();
   raw.header.dpq = contents.header.dpq;

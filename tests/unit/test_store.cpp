@@ -1,6 +1,7 @@
 // The .dps store: bit-exact round trip, and damage (flipped bytes, truncation,
 // bad headers) reported with an error that names the chunk, never a crash.
 #include <dp/bytes.hpp>
+#include <dp/codec.hpp>
 #include <dp/codec_raw.hpp>
 #include <dp/model_io.hpp>
 #include <dp/sampling.hpp>
@@ -36,7 +37,7 @@ Built build(const char* model, int grid) {
 std::vector<DifferentialPoint> decode_all(const StoreView& view) {
   std::vector<DifferentialPoint> all, chunk;
   for (std::size_t i = 0; i < view.chunks().size(); ++i) {
-    Status s = view.decode_chunk(i, chunk);
+    Status s = dp::decode_chunk(view, i, chunk);
     EXPECT_TRUE(s.ok()) << s.error().describe();
     all.insert(all.end(), chunk.begin(), chunk.end());
   }
@@ -77,7 +78,7 @@ TEST(Store, ChunkBoundsAndConesContainTheirDps) {
   const StoreView view = StoreView::parse(b.bytes, "mem").value();
   std::vector<DifferentialPoint> dps;
   for (std::size_t i = 0; i < view.chunks().size(); ++i) {
-    ASSERT_TRUE(view.decode_chunk(i, dps).ok());
+    ASSERT_TRUE(dp::decode_chunk(view, i, dps).ok());
     const ChunkInfo& c = view.chunks()[i];
     for (const DifferentialPoint& dp : dps) {
       for (int k = 0; k < 3; ++k) {
@@ -101,7 +102,7 @@ TEST(Store, FlippedPayloadByteNamesTheChunk) {
     Result<StoreView> view = StoreView::parse(bytes, "mem");
     ASSERT_TRUE(view.ok()) << "payload damage is found on decode, not on open";
     for (std::size_t k = 0; k < clean.chunks().size(); ++k) {
-      Status s = view.value().decode_chunk(k, dps);
+      Status s = dp::decode_chunk(view.value(), k, dps);
       if (k == i) {
         ASSERT_FALSE(s.ok());
         EXPECT_EQ(s.error().code, ErrorCode::checksum_mismatch);

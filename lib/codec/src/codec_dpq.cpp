@@ -1,0 +1,722 @@
+// The dpq codec (see codec_dpq.hpp for the format and its error bounds).
+// Built with -ffp-contract=off (common/CMakeLists.txt): the prediction code
+// below must round identically in encoder and decoder.
+#include "point_order.hpp"
+#include "range_coder.hpp"
+
+#include <dp/differential_point.hpp>
+#include <dp/bytes.hpp>
+#include <dp/codec_dpq.hpp>
+#include <dp/compare.hpp>
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <string>
+
+namespace dp {
+namespace {
+
+using glm::dvec3;
+
+constexpr std::size_t k_fixed_header_bytes = 4 + 4 + 4 + 12 + 24 + 2;
+constexpr std::int32_t k_max_residual = (1 << 30) - 1;
+constexpr std::size_t k_max_palette = 65535;
+constexpr double k_sqrt3 = 1.7320508075688772;
+constexpr double k_pi = 3.14159265358979323846;
+
+// Curvature codes: |c| <= k_linear_codes is linear (c * floor / 64), above it
+// floor * ratio^(|c| - 64) with ratio = 65/64, exact in binary.
+constexpr std::int32_t k_linear_codes = 64;
+constexpr double k_curvature_ratio = 65.0 / 64.0;
+constexpr std::int32_t k_max_curvature_code = 1 << 16;
+// The finer frame grid of DPs flagged in s_rot_fine, in units of frame_step.
+constexpr double k_fine_frame_step = 0.25;
+
+// Residual streams, one adaptive model each.
+enum Stream : int {
+  s_pos_x, s_pos_y, s_pos_z, s_rot_turn, s_rot_fine, s_rot_index, s_rot_a, s_rot_b, s_rot_c, s_k_u, s_k_v, s_colour,
+  k_stream_count
+};
+
+dvec3 to_d(const glm::vec3& v) { return dvec3(double(v.x), double(v.y), double(v.z)); }
+
+// The rotation taking unit a to unit b (about a x b), applied to x.
+dvec3 rotate_between(const dvec3& a, const dvec3& b, const dvec3& x) {
+  const double c = glm::dot(a, b);
+  if (!(1.0 + c > 1e-12)) return x; // antiparallel: no unique minimal rotation
+  const dvec3 w = glm::cross(a, b);
+  return x * c + glm::cross(w, x) + w * (glm::dot(w, x) / (1.0 + c));
+}
+
+dvec3 normalized(const dvec3& v) { return v / std::sqrt(glm::dot(v, v)); }
+
+// ratio^e = high[e / 256] * low[e % 256], both tables by repeated
+// multiplication (relative error below 1e-13, against the 1/128 bound): two
+// table reads per curvature instead of a power per decoded DP.
+struct CurvaturePowers {
+  std::array<double, 256> low, high;
+};
+
+const CurvaturePowers& curvature_powers() {
+  static const CurvaturePowers powers = [] {
+    CurvaturePowers p;
+    p.low[0] = p.high[0] = 1.0;
+    for (std::size_t j = 1; j < 256; ++j) p.low[j] = p.low[j - 1] * k_curvature_ratio;
+    const double step = p.low[255] * k_curvature_ratio;
+    for (std::size_t j = 1; j < 256; ++j) p.high[j] = p.high[j - 1] * step; // inf past the double range
+    return p;
+  }();
+  return powers;
+}
+
+double curvature_from_code(std::int32_t code, double floor) {
+  static_assert(k_max_curvature_code - k_linear_codes < 256 * 256);
+  const std::int32_t mag = code < 0 ? -code : code;
+  double k;
+  if (mag <= k_linear_codes) {
+    k = double(mag) * floor / double(k_linear_codes);
+  } else {
+    const CurvaturePowers& p = curvature_powers();
+    const std::size_t e = std::size_t(mag - k_linear_codes);
+    k = floor * (p.high[e >> 8] * p.low[e & 255]);
+  }
+  return code < 0 ? -k : k;
+}
+
+// The code whose decoded value is nearest to k (encoder only).
+std::int32_t curvature_code(double k, double floor) {
+  const double mag = std::fabs(k);
+  std::int32_t guess;
+  if (mag <= floor) {
+    guess = std::int32_t(std::lround(mag / floor * k_linear_codes));
+  } else {
+    const double e = std::log(mag / floor) / std::log(k_curvature_ratio);
+    guess = k_linear_codes + std::int32_t(std::min(e, double(k_max_curvature_code)));
+  }
+  std::int32_t best = 0;
+  double best_err = std::numeric_limits<double>::infinity();
+  for (std::int32_t c = std::max(0, guess - 2); c <= std::min(k_max_curvature_code, guess + 2); ++c) {
+    const double err = std::fabs(float(curvature_from_code(c, floor)) - mag);
+    if (err < best_err) best_err = err, best = c;
+  }
+  return k < 0 ? -best : best;
+}
+
+// A decoded DP as the predictor sees it: the output floats, widened.
+struct Frame {
+  dvec3 u, v, n;
+};
+
+Frame frame_of(const DifferentialPoint& dp) { return {to_d(dp.dir_u), to_d(dp.dir_v), to_d(dp.normal)}; }
+
+// Per-chunk predictor choices (payload header byte `predictor`). They only
+// matter where a DP has a row above it (stride > 0); where a predictor lacks
+// a tap (the first rows and columns, the last ones) the next simpler one is used.
+constexpr std::uint8_t k_step_mask = 0x03; // tangent step: 0 the predecessor's carried along the row,
+constexpr std::uint8_t k_step_central = 1; //   1 the central difference above (up-right - up-left) / 2,
+                                           //     else the step above (up - up-left),
+constexpr std::uint8_t k_step_wide = 2;    //   2 k_wide_weights over the positions, else 1
+constexpr std::uint8_t k_curv_wide = 4;    // curvature codes: the predecessor's, or with this bit
+                                           //   k_wide_weights over the codes, else
+                                           //   left + (up-right - up-left) / 2, else left + up - up-left
+constexpr std::uint8_t k_predictor_mask = 0x07;
+
+// The decoded DPs that predict DP i. With a row stride the coding order is a
+// grid, row after row: a DP's row above is i - stride, and a row start is
+// predicted down its column instead of from the end of the previous row.
+struct Neighbours {
+  std::int64_t a = -1, b = -1;          // predecessor and the one before it (along a row, or a column)
+  std::int64_t u = -1, ul = -1, ur = -1; // up, up-left, up-right
+  std::array<std::int64_t, 8> wide{};    // the k_wide_weights taps; wide[0] < 0 when any is missing
+};
+
+// Every decoded value carries its own rounding error, and a prediction sums
+// its taps' errors weighted by the squared weights. The linear-precise
+// predictor of least weight norm over these 8 causal grid neighbours (offsets
+// (column, row): l(-1,0) ul(-1,-1) u(0,-1) ur(1,-1) ll(-2,0) uu(0,-2)
+// ull(-2,-1) urr(2,-1)) has norm 0.51, against 1.5 for l + (ur - ul) / 2: on
+// a dense grid, where the surface is nearly linear between neighbours, that
+// is most of what is left of the residuals.
+constexpr std::array<std::int64_t, 8> k_wide_weights{36, 1, 10, 19, 27, -25, -8, 28};
+constexpr std::int64_t k_wide_denominator = 88;
+
+Neighbours neighbours_of(std::size_t i, std::size_t stride) {
+  Neighbours nb;
+  const auto at = [](std::size_t k) { return std::int64_t(k); };
+  if (i == 0) return nb;
+  if (stride == 0 || i < stride) {
+    nb.a = at(i - 1), nb.b = i >= 2 ? at(i - 2) : -1;
+    return nb;
+  }
+  const std::size_t col = i % stride;
+  if (col == 0) {
+    nb.a = at(i - stride), nb.b = i >= 2 * stride ? at(i - 2 * stride) : -1;
+    return nb;
+  }
+  nb.a = at(i - 1), nb.b = col >= 2 ? at(i - 2) : -1;
+  nb.u = at(i - stride), nb.ul = at(i - stride - 1), nb.ur = col + 1 < stride ? at(i - stride + 1) : -1;
+  nb.wide[0] = -1;
+  if (col >= 2 && col + 2 < stride && i >= 2 * stride)
+    nb.wide = {nb.a, nb.ul, nb.u, nb.ur, nb.b, at(i - 2 * stride), at(i - stride - 2), at(i - stride + 2)};
+  return nb;
+}
+
+// What encoder and decoder know when they reach DP i: the DPs decoded so far
+// and their curvature codes.
+struct Decoded {
+  std::span<const DifferentialPoint> dps;
+  std::span<const std::int32_t> cu, cv;
+  std::size_t stride = 0;
+  std::uint8_t predictor = 0;
+  dvec3 origin; // position of the first DP
+};
+
+// What the decoder predicts for DP i from the DPs before it.
+struct Prediction {
+  dvec3 origin;    // predecessor's position (or the chunk origin)
+  Frame frame;     // predecessor's frame (the axes of the position residual)
+  double k_u = 0, k_v = 0;
+  double step_x = 0, step_y = 0; // predicted tangent step in `frame`
+  std::int32_t cu = 0, cv = 0;   // predicted curvature codes
+  Neighbours nb;
+};
+
+// sum / denominator rounded half away from zero, within the code range.
+std::int32_t rounded_code(std::int64_t sum, std::int64_t denominator) {
+  const std::int64_t q = sum >= 0 ? (sum + denominator / 2) / denominator : -((denominator / 2 - sum) / denominator);
+  return std::int32_t(std::clamp<std::int64_t>(q, -k_max_curvature_code, k_max_curvature_code));
+}
+
+Prediction predict(const Decoded& d, std::size_t i) {
+  Prediction p;
+  p.nb = neighbours_of(i, d.stride);
+  if (p.nb.a < 0) {
+    p.origin = d.origin;
+    p.frame = {dvec3(1, 0, 0), dvec3(0, 1, 0), dvec3(0, 0, 1)};
+    return p;
+  }
+  const DifferentialPoint& a = d.dps[std::size_t(p.nb.a)];
+  p.origin = to_d(a.position);
+  p.frame = frame_of(a);
+  p.k_u = double(a.k_u);
+  p.k_v = double(a.k_v);
+  const auto tangent_step = [&](const dvec3& from_normal, const dvec3& step) {
+    const dvec3 s = rotate_between(from_normal, p.frame.n, step);
+    p.step_x = glm::dot(s, p.frame.u);
+    p.step_y = glm::dot(s, p.frame.v);
+  };
+  const bool above = p.nb.u >= 0;
+  const std::uint8_t step_mode = above ? d.predictor & k_step_mask : 0;
+  const bool wide = p.nb.wide[0] >= 0;
+  if (step_mode == k_step_wide && wide) { // no transport between normals: chosen where the taps are close
+    dvec3 sum(0.0);
+    for (std::size_t k = 0; k < 8; ++k)
+      sum += (to_d(d.dps[std::size_t(p.nb.wide[k])].position) - p.origin) * double(k_wide_weights[k]);
+    const dvec3 s = sum / double(k_wide_denominator);
+    p.step_x = glm::dot(s, p.frame.u);
+    p.step_y = glm::dot(s, p.frame.v);
+  } else if (step_mode != 0 && p.nb.ur >= 0) {
+    const DifferentialPoint &ul = d.dps[std::size_t(p.nb.ul)], &ur = d.dps[std::size_t(p.nb.ur)];
+    tangent_step(to_d(d.dps[std::size_t(p.nb.u)].normal), (to_d(ur.position) - to_d(ul.position)) * 0.5);
+  } else if (step_mode != 0) {
+    const DifferentialPoint &u = d.dps[std::size_t(p.nb.u)], &ul = d.dps[std::size_t(p.nb.ul)];
+    tangent_step(to_d(ul.normal), to_d(u.position) - to_d(ul.position));
+  } else if (p.nb.b >= 0) {
+    const DifferentialPoint& b = d.dps[std::size_t(p.nb.b)];
+    tangent_step(to_d(b.normal), p.origin - to_d(b.position));
+  }
+  const std::size_t ia = std::size_t(p.nb.a);
+  p.cu = d.cu[ia], p.cv = d.cv[ia];
+  const bool curv_above = above && (d.predictor & k_curv_wide) != 0;
+  if (curv_above && wide) {
+    std::int64_t su = 0, sv = 0;
+    for (std::size_t k = 0; k < 8; ++k) {
+      su += k_wide_weights[k] * d.cu[std::size_t(p.nb.wide[k])];
+      sv += k_wide_weights[k] * d.cv[std::size_t(p.nb.wide[k])];
+    }
+    p.cu = rounded_code(su, k_wide_denominator), p.cv = rounded_code(sv, k_wide_denominator);
+  } else if (curv_above && p.nb.ur >= 0) {
+    const std::size_t l = std::size_t(p.nb.ul), r = std::size_t(p.nb.ur);
+    p.cu = rounded_code(2 * std::int64_t(p.cu) + d.cu[r] - d.cu[l], 2);
+    p.cv = rounded_code(2 * std::int64_t(p.cv) + d.cv[r] - d.cv[l], 2);
+  } else if (curv_above) {
+    const std::size_t u = std::size_t(p.nb.u), l = std::size_t(p.nb.ul);
+    p.cu = rounded_code(std::int64_t(p.cu) + d.cu[u] - d.cu[l], 1);
+    p.cv = rounded_code(std::int64_t(p.cv) + d.cv[u] - d.cv[l], 1);
+  }
+  return p;
+}
+
+double predicted_height(const Prediction& p, double x, double y) { return 0.5 * (p.k_u * x * x + p.k_v * y * y); }
+
+// The frame predicted at tangent offset (x, y) from frame f with principal
+// curvatures k_u, k_v: f rotated with the normal its shape operator predicts there.
+Frame tilted_frame(const Frame& f, double k_u, double k_v, double x, double y) {
+  const dvec3 tilted = f.n - (f.u * (k_u * x) + f.v * (k_v * y));
+  const dvec3 n = normalized(tilted);
+  return {rotate_between(f.n, n, f.u), rotate_between(f.n, n, f.v), n};
+}
+
+// The frame turned by quarter turns about its normal: the principal
+// directions swap places (|k_u| and |k_v| crossing) or change sign from one
+// DP to the next, and coding that as a turn keeps the residual rotation small.
+Frame quarter_turns(const Frame& f, std::int32_t turns) {
+  switch (turns) {
+  case 1: return {f.v, -f.u, f.n};
+  case 2: return {-f.u, -f.v, f.n};
+  case 3: return {-f.v, f.u, f.n};
+  default: return f;
+  }
+}
+
+int closest_turn(const Frame& straight, const Frame& truth) {
+  int turns = 0;
+  double closest = -1.0;
+  for (int q = 0; q < 4; ++q) {
+    const Frame g = quarter_turns(straight, q);
+    const double c = glm::dot(g.u, truth.u) + glm::dot(g.v, truth.v) + glm::dot(g.n, truth.n);
+    if (c > closest) closest = c, turns = q;
+  }
+  return turns;
+}
+
+Frame orthonormalized(const dvec3& u, const dvec3& n) {
+  const dvec3 nn = normalized(n);
+  const dvec3 uu = normalized(u - nn * glm::dot(u, nn));
+  return {uu, glm::cross(nn, uu), nn};
+}
+
+// The first DP's frame is stored as float normal and dir_u: rebuilt the
+// way every decoded frame is, it is exact up to float rounding.
+Frame first_frame(const glm::vec3& normal, const glm::vec3& dir_u) { return orthonormalized(to_d(dir_u), to_d(normal)); }
+
+// Quaternion (w, x, y, z) from "smallest three": the largest component's
+// index and the other three in order, in units of step.
+struct RotationCode {
+  std::int32_t index = 0;
+  std::array<std::int32_t, 3> c{0, 0, 0};
+};
+
+// Rebuilds the frame from the prediction and a rotation code. False when the
+// code is not a valid unit quaternion.
+bool apply_rotation(const Frame& pred, const RotationCode& code, double step, Frame& out) {
+  if (code.index < 0 || code.index > 3) return false;
+  std::array<double, 4> q{};
+  double sum = 0.0;
+  for (int k = 0, j = 0; k < 4; ++k) {
+    if (k == code.index) continue;
+    q[k] = double(code.c[j++]) * step;
+    sum += q[k] * q[k];
+  }
+  // The largest component is at least 1/2, so the others hold at most 3/4.
+  if (!(sum <= 0.75 + 4.0 * step)) return false;
+  q[code.index] = std::sqrt(std::max(0.0, 1.0 - sum));
+  const double inv = 1.0 / std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+  const double w = q[0] * inv, x = q[1] * inv, y = q[2] * inv, z = q[3] * inv;
+  // Columns 0 and 2 of the rotation matrix: the new u and n in the predicted frame.
+  const dvec3 col_u(1 - 2 * (y * y + z * z), 2 * (x * y + z * w), 2 * (x * z - y * w));
+  const dvec3 col_n(2 * (x * z + y * w), 2 * (y * z - x * w), 1 - 2 * (x * x + y * y));
+  out = orthonormalized(pred.u * col_u.x + pred.v * col_u.y + pred.n * col_u.z,
+                        pred.u * col_n.x + pred.v * col_n.y + pred.n * col_n.z);
+  return true;
+}
+
+// Encoder side: the rotation code from a predicted to a true frame.
+RotationCode rotation_code(const Frame& pred, const Frame& truth, double step) {
+  // m(i, j) = pred_i . truth_j: the true axes in predicted coordinates.
+  const dvec3 pa[3] = {pred.u, pred.v, pred.n}, ta[3] = {truth.u, truth.v, truth.n};
+  double m[3][3];
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) m[i][j] = glm::dot(pa[i], ta[j]);
+  std::array<double, 4> q; // w, x, y, z
+  const double trace = m[0][0] + m[1][1] + m[2][2];
+  if (trace > 0) {
+    const double s = std::sqrt(trace + 1.0) * 2;
+    q = {0.25 * s, (m[2][1] - m[1][2]) / s, (m[0][2] - m[2][0]) / s, (m[1][0] - m[0][1]) / s};
+  } else if (m[0][0] > m[1][1] && m[0][0] > m[2][2]) {
+    const double s = std::sqrt(1.0 + m[0][0] - m[1][1] - m[2][2]) * 2;
+    q = {(m[2][1] - m[1][2]) / s, 0.25 * s, (m[0][1] + m[1][0]) / s, (m[0][2] + m[2][0]) / s};
+  } else if (m[1][1] > m[2][2]) {
+    const double s = std::sqrt(1.0 + m[1][1] - m[0][0] - m[2][2]) * 2;
+    q = {(m[0][2] - m[2][0]) / s, (m[0][1] + m[1][0]) / s, 0.25 * s, (m[1][2] + m[2][1]) / s};
+  } else {
+    const double s = std::sqrt(1.0 + m[2][2] - m[0][0] - m[1][1]) * 2;
+    q = {(m[1][0] - m[0][1]) / s, (m[0][2] + m[2][0]) / s, (m[1][2] + m[2][1]) / s, 0.25 * s};
+  }
+  int largest = 0;
+  for (int k = 1; k < 4; ++k)
+    if (std::fabs(q[k]) > std::fabs(q[largest])) largest = k;
+  const double sign = q[largest] < 0 ? -1.0 : 1.0;
+  RotationCode code;
+  code.index = largest;
+  for (int k = 0, j = 0; k < 4; ++k)
+    if (k != largest) code.c[j++] = std::int32_t(std::lround(sign * q[k] / step));
+  return code;
+}
+
+void store_frame(const Frame& f, DifferentialPoint& dp) {
+  dp.dir_u = glm::vec3(f.u);
+  dp.dir_v = glm::vec3(f.v);
+  dp.normal = glm::vec3(f.n);
+}
+
+std::uint64_t colour_key(const DifferentialPoint& dp) {
+  return std::uint64_t(dp.diffuse.r) | std::uint64_t(dp.diffuse.g) << 8 | std::uint64_t(dp.diffuse.b) << 16 |
+         std::uint64_t(dp.specular.r) << 24 | std::uint64_t(dp.specular.g) << 32 |
+         std::uint64_t(dp.specular.b) << 40;
+}
+
+bool residual_fits(double r) { return std::fabs(r) <= double(k_max_residual); }
+
+struct Residuals {
+  std::array<std::vector<std::int32_t>, k_stream_count> s;
+  std::vector<std::int32_t> cu, cv; // the decoded curvature codes
+};
+
+// Encodes dps in the given order into residual streams; `decoded` receives
+// what the decoder will reconstruct.
+Status predict_and_quantize(std::span<const DifferentialPoint> dps, std::span<const std::uint32_t> order,
+                            std::size_t stride, std::uint8_t predictor, const DpqParams& params,
+                            const std::vector<std::uint32_t>& palette_index, Residuals& res,
+                            std::vector<DifferentialPoint>& decoded) {
+  const std::size_t n = dps.size();
+  for (auto& s : res.s) s.assign(n, 0);
+  res.cu.assign(n, 0), res.cv.assign(n, 0);
+  decoded.assign(n, DifferentialPoint{});
+  const Decoded d{decoded, res.cu, res.cv, stride, predictor, n ? to_d(dps[order[0]].position) : dvec3(0.0)};
+  const double ps = params.position_step, fs = params.frame_step;
+  const double max_angle = dpq_max_frame_error_degrees(params) * k_pi / 180.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const DifferentialPoint& t = dps[order[i]];
+    DifferentialPoint& out = decoded[i];
+    const Prediction p = predict(d, i);
+    const bool first = i == 0;
+
+    // Position, in the predecessor's frame.
+    const dvec3 offset = to_d(t.position) - p.origin;
+    const double rx = first ? 0.0 : std::round((glm::dot(offset, p.frame.u) - p.step_x) / ps);
+    const double ry = first ? 0.0 : std::round((glm::dot(offset, p.frame.v) - p.step_y) / ps);
+    const double x = p.step_x + ps * rx, y = p.step_y + ps * ry;
+    const double zp = predicted_height(p, x, y);
+    const double rz = first ? 0.0 : std::round((glm::dot(offset, p.frame.n) - zp) / ps);
+    if (!residual_fits(rx) || !residual_fits(ry) || !residual_fits(rz))
+      return make_error(ErrorCode::out_of_range, "DP " + std::to_string(order[i]) +
+                                                     " is too far from its predecessor for the position step");
+    res.s[s_pos_x][i] = std::int32_t(rx), res.s[s_pos_y][i] = std::int32_t(ry), res.s[s_pos_z][i] = std::int32_t(rz);
+    const double z = zp + ps * rz;
+    out.position = first ? t.position : glm::vec3(p.origin + p.frame.u * x + p.frame.v * y + p.frame.n * z);
+
+    // Frame: the rotation from the predicted one; nudge the code if rounding
+    // of a large rotation pushed it past the bound.
+    const Frame truth = frame_of(t);
+    const Frame straight = first ? first_frame(t.normal, t.dir_u) : tilted_frame(p.frame, p.k_u, p.k_v, x, y);
+    const std::int32_t turns = closest_turn(straight, truth); // leaves the smallest rotation
+    const Frame pf = quarter_turns(straight, turns);
+    res.s[s_rot_turn][i] = turns;
+    // The error is judged on the stored floats, as a reader sees them. A
+    // large residual rotation can miss the bound on the coarse grid (its
+    // largest component, rebuilt from the others, amplifies their rounding by
+    // up to 2); such rare DPs are coded on a 4x finer grid.
+    const auto angle_of = [&](const RotationCode& c, double step) {
+      Frame g;
+      if (!apply_rotation(pf, c, step, g)) return std::numeric_limits<double>::infinity();
+      DifferentialPoint probe = t;
+      store_frame(g, probe);
+      return frame_angle_radians(probe, t);
+    };
+    std::int32_t fine = 0;
+    double step = fs;
+    RotationCode code = rotation_code(pf, truth, step);
+    if (angle_of(code, step) > max_angle) {
+      fine = 1, step = fs * k_fine_frame_step;
+      code = rotation_code(pf, truth, step);
+      RotationCode best = code;
+      double best_angle = angle_of(code, step);
+      for (int d = 0; d < 27 && best_angle > max_angle; ++d) {
+        RotationCode c = code;
+        c.c[0] += d % 3 - 1, c.c[1] += d / 3 % 3 - 1, c.c[2] += d / 9 - 1;
+        const double a = angle_of(c, step);
+        if (a < best_angle) best_angle = a, best = c;
+      }
+      code = best;
+    }
+    Frame f;
+    apply_rotation(pf, code, step, f);
+    res.s[s_rot_fine][i] = fine;
+    res.s[s_rot_index][i] = code.index;
+    res.s[s_rot_a][i] = code.c[0], res.s[s_rot_b][i] = code.c[1], res.s[s_rot_c][i] = code.c[2];
+    store_frame(f, out);
+
+    // Curvatures.
+    std::int32_t cu = curvature_code(double(t.k_u), params.curvature_floor);
+    std::int32_t cv = curvature_code(double(t.k_v), params.curvature_floor);
+    if (std::abs(cv) > std::abs(cu)) cv = cv < 0 ? -std::abs(cu) : std::abs(cu);
+    res.s[s_k_u][i] = cu - p.cu, res.s[s_k_v][i] = cv - p.cv;
+    res.cu[i] = cu, res.cv[i] = cv;
+    out.k_u = float(curvature_from_code(cu, params.curvature_floor));
+    out.k_v = float(curvature_from_code(cv, params.curvature_floor));
+
+    // Colour.
+    const std::uint32_t idx = palette_index[order[i]];
+    const std::uint32_t prev_idx = first ? 0 : palette_index[order[i - 1]];
+    res.s[s_colour][i] = std::int32_t(idx) - std::int32_t(prev_idx);
+    out.diffuse = t.diffuse;
+    out.specular = t.specular;
+  }
+  return {};
+}
+
+// The context of residual i of a stream. On a grid (a row stride): how large
+// the residuals of its predecessor and of the DP above it were, 0, +-1 or
+// more each, summed; residuals come in runs where the prediction is poor
+// (rows near a patch's collapsed edge, places the surface bends sharply).
+// Without one: whether the predecessor's was zero (finer contexts learn too
+// slowly on the few hundred DPs of a sparse chunk).
+int residual_context(std::span<const std::int32_t> r, std::size_t i, std::size_t stride) {
+  if (stride == 0) return i >= 1 && r[i - 1] == 0 ? 1 : 0;
+  const auto level = [](std::int32_t v) { return v == 0 ? 0 : v == 1 || v == -1 ? 1 : 2; };
+  return (i >= 1 ? level(r[i - 1]) : 0) + (i >= stride ? level(r[i - stride]) : 0);
+}
+
+void range_code(const Residuals& res, bool with_colour, std::size_t stride, std::vector<std::uint8_t>& out) {
+  detail::RangeEncoder rc(out);
+  for (int s = 0; s < k_stream_count; ++s) {
+    if (s == s_colour && !with_colour) continue;
+    detail::IntModel model;
+    for (std::size_t i = 0; i < res.s[s].size(); ++i)
+      detail::encode_int(rc, model, residual_context(res.s[s], i, stride), res.s[s][i]);
+  }
+  rc.finish();
+}
+
+// The row stride of a chunk in sampling order that is a regular grid: the
+// divisor s of the DP count (2 <= s <= count / 2) whose DPs i and i - s are
+// closest on average, if that is at most twice the distance between
+// consecutive DPs; 0 when there is none. Distances are averaged over at most
+// 256 evenly spread DPs.
+std::size_t grid_stride(std::span<const DifferentialPoint> dps) {
+  const std::size_t n = dps.size();
+  const auto mean_distance = [&](std::size_t lag) {
+    const std::size_t step = std::max<std::size_t>(1, (n - lag) / 256);
+    double sum = 0.0;
+    std::size_t count = 0;
+    for (std::size_t i = lag; i < n; i += step, ++count) sum += glm::length(to_d(dps[i].position) - to_d(dps[i - lag].position));
+    return sum / double(count);
+  };
+  if (n < 4) return 0;
+  std::size_t best = 0;
+  double best_distance = 2.0 * mean_distance(1);
+  for (std::size_t s = 2; s <= n / 2; ++s) {
+    if (n % s != 0) continue;
+    const double d = mean_distance(s);
+    if (d < best_distance) best_distance = d, best = s;
+  }
+  return best;
+}
+
+// Predictors the encoder tries on a grid: sparse grids want the nearest
+// taps, dense ones the low-noise wide ones.
+constexpr std::array<std::uint8_t, 3> k_grid_predictors{0, k_step_central | k_curv_wide, k_step_wide | k_curv_wide};
+
+} // namespace
+
+
+Status encode_dpq(std::span<const DifferentialPoint> dps, const DpqParams& params, const DpqEncodeOptions& options,
+                  std::vector<std::uint8_t>& out) {
+  if (Status s = validate_dpq_params(params); !s) return s;
+  if (dps.size() > std::numeric_limits<std::uint32_t>::max())
+    return make_error(ErrorCode::out_of_range, "chunk of " + std::to_string(dps.size()) + " DPs");
+  for (std::size_t i = 0; i < dps.size(); ++i)
+    if (!is_finite(dps[i])) return make_error(ErrorCode::non_finite, "DP " + std::to_string(i) + " is not finite");
+
+  std::vector<DifferentialPoint> palette;
+  std::vector<std::uint32_t> palette_index(dps.size());
+  {
+    std::map<std::uint64_t, std::uint32_t> seen;
+    for (std::size_t i = 0; i < dps.size(); ++i) {
+      auto [it, added] = seen.emplace(colour_key(dps[i]), std::uint32_t(palette.size()));
+      if (added) palette.push_back(dps[i]);
+      palette_index[i] = it->second;
+    }
+    if (palette.size() > k_max_palette)
+      return make_error(ErrorCode::out_of_range, std::to_string(palette.size()) + " distinct colours in a chunk (max 65535)");
+  }
+
+  std::vector<DpqOrder> orders;
+  if (options.order == DpqOrder::best) orders = {DpqOrder::input, DpqOrder::morton, DpqOrder::chain};
+  else orders = {options.order};
+
+  std::vector<std::uint8_t> best;
+  Residuals res;
+  std::vector<DifferentialPoint> decoded;
+  for (DpqOrder ord : orders) {
+    const std::vector<std::uint32_t> order = detail::point_order(dps, ord == DpqOrder::input ? detail::PointOrder::input
+                                                                       : ord == DpqOrder::morton
+                                                                           ? detail::PointOrder::morton
+                                                                           : detail::PointOrder::chain);
+    // (row stride, predictor) pairs to try; a grid found in sampling order
+    // may still code smaller without its rows.
+    std::vector<std::pair<std::size_t, std::uint8_t>> candidates{{0, 0}};
+    if (const std::size_t stride = ord == DpqOrder::input ? grid_stride(dps) : 0; stride != 0)
+      for (std::uint8_t predictor : k_grid_predictors) candidates.emplace_back(stride, predictor);
+    for (auto [stride, predictor] : candidates) {
+      if (Status s = predict_and_quantize(dps, order, stride, predictor, params, palette_index, res, decoded); !s)
+        return s;
+      std::vector<std::uint8_t> payload;
+      ByteWriter w(payload);
+      w.put(k_dpq_format);
+      w.put(std::uint8_t(ord));
+      w.put(std::uint8_t(0)); // entropy coder: range coder
+      w.put(predictor);
+      w.put(std::uint32_t(dps.size()));
+      w.put(std::uint32_t(stride));
+      const DifferentialPoint first = dps.empty() ? DifferentialPoint{} : dps[order[0]];
+      for (int k = 0; k < 3; ++k) w.put(first.position[k]);
+      for (int k = 0; k < 3; ++k) w.put(first.normal[k]);
+      for (int k = 0; k < 3; ++k) w.put(first.dir_u[k]);
+      w.put(std::uint16_t(palette.size()));
+      for (const DifferentialPoint& c : palette) {
+        w.put(c.diffuse.r), w.put(c.diffuse.g), w.put(c.diffuse.b);
+        w.put(c.specular.r), w.put(c.specular.g), w.put(c.specular.b);
+      }
+      if (!dps.empty()) range_code(res, palette.size() > 1, stride, payload);
+      if (best.empty() || payload.size() < best.size()) best = std::move(payload);
+    }
+  }
+  out.insert(out.end(), best.begin(), best.end());
+  return {};
+}
+
+Status decode_dpq(std::span<const std::uint8_t> payload, const DpqParams& params, double epsilon, double delta,
+                  std::span<DifferentialPoint> out) {
+  if (Status s = validate_dpq_params(params); !s) return s;
+  ByteReader r(payload);
+  std::uint8_t format = 0, order = 0, entropy = 0, predictor = 0;
+  std::uint32_t count = 0, stride = 0;
+  glm::vec3 origin, first_normal, first_u;
+  std::uint16_t palette_count = 0;
+  r.get(format), r.get(order), r.get(entropy), r.get(predictor), r.get(count), r.get(stride);
+  for (int k = 0; k < 3; ++k) r.get(origin[k]);
+  for (int k = 0; k < 3; ++k) r.get(first_normal[k]);
+  for (int k = 0; k < 3; ++k) r.get(first_u[k]);
+  r.get(palette_count);
+  if (r.failed())
+    return make_error(ErrorCode::truncated, "dpq payload of " + std::to_string(payload.size()) +
+                                                " bytes is shorter than its " + std::to_string(k_fixed_header_bytes) +
+                                                "-byte header");
+  if (format != k_dpq_format)
+    return make_error(ErrorCode::unsupported_version, "dpq payload format " + std::to_string(format) +
+                                                          ", this build reads " + std::to_string(k_dpq_format));
+  if (order > std::uint8_t(DpqOrder::chain) || entropy != 0 || (predictor & ~k_predictor_mask) != 0)
+    return make_error(ErrorCode::corrupt, "dpq payload header has unknown order / entropy / predictor values");
+  if (count != out.size())
+    return make_error(ErrorCode::corrupt, "dpq payload holds " + std::to_string(count) + " DPs, the chunk table says " +
+                                              std::to_string(out.size()));
+  // A row needs two DPs and a row above it; predictors only exist for rows.
+  if ((stride != 0 && (stride < 2 || stride >= count)) || (stride == 0 && predictor != 0))
+    return make_error(ErrorCode::corrupt, "dpq row stride " + std::to_string(stride) + " (predictor " +
+                                              std::to_string(predictor) + ") for " + std::to_string(count) + " DPs");
+  for (const glm::vec3& v : {origin, first_normal, first_u})
+    if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z))
+      return make_error(ErrorCode::non_finite, "dpq first DP is not finite");
+  if (count > 0) { // a frame needs a unit normal and a dir_u off it
+    const dvec3 n = to_d(first_normal), u = to_d(first_u);
+    if (std::fabs(glm::dot(n, n) - 1.0) > 1e-3 || glm::length(glm::cross(n, u)) < 0.5)
+      return make_error(ErrorCode::corrupt, "dpq first DP has no valid frame");
+  }
+  if ((count == 0) != (palette_count == 0) || palette_count > count)
+    return make_error(ErrorCode::corrupt, "dpq palette of " + std::to_string(palette_count) + " colours for " +
+                                              std::to_string(count) + " DPs");
+  std::span<const std::uint8_t> palette_bytes;
+  if (!r.get_bytes(std::size_t(palette_count) * 6, palette_bytes))
+    return make_error(ErrorCode::truncated, "dpq palette runs past the end of the payload");
+  std::span<const std::uint8_t> body;
+  r.get_bytes(r.remaining(), body);
+  if (count == 0) {
+    if (!body.empty()) return make_error(ErrorCode::corrupt, "dpq payload of an empty chunk has trailing bytes");
+    return {};
+  }
+
+  // Entropy stage: every stream holds exactly `count` values.
+  const bool with_colour = palette_count > 1;
+  Residuals res;
+  detail::RangeDecoder rc(body);
+  for (int s = 0; s < k_stream_count; ++s) {
+    if (s == s_colour && !with_colour) {
+      res.s[s].assign(count, 0);
+      continue;
+    }
+    res.s[s].resize(count);
+    detail::IntModel model;
+    for (std::uint32_t i = 0; i < count; ++i) {
+      if (!detail::decode_int(rc, model, residual_context(res.s[s], i, stride), res.s[s][i]) || rc.overrun())
+        return make_error(rc.overrun() ? ErrorCode::truncated : ErrorCode::corrupt,
+                          "dpq residual stream " + std::to_string(s) + " ends early or is malformed at DP " +
+                              std::to_string(i));
+    }
+  }
+  if (rc.consumed() != body.size())
+    return make_error(ErrorCode::corrupt, "dpq residuals end after " + std::to_string(rc.consumed()) + " of " +
+                                              std::to_string(body.size()) + " bytes");
+
+  // Prediction stage, straight into the output.
+  const double ps = params.position_step, fs = params.frame_step;
+  res.cu.assign(count, 0), res.cv.assign(count, 0);
+  const Decoded d{out, res.cu, res.cv, stride, predictor, to_d(origin)};
+  std::int32_t colour = 0;
+  for (std::uint32_t i = 0; i < count; ++i) {
+    const auto fail = [&](const std::string& what) {
+      return Status(make_error(ErrorCode::corrupt, "dpq DP " + std::to_string(i) + ": " + what));
+    };
+    const bool first = i == 0;
+    const Prediction p = predict(d, i);
+    DifferentialPoint& dp = out[i];
+    dp = DifferentialPoint{};
+    const std::int32_t rx = res.s[s_pos_x][i], ry = res.s[s_pos_y][i], rz = res.s[s_pos_z][i];
+    const double x = p.step_x + ps * double(rx), y = p.step_y + ps * double(ry);
+    if (first) {
+      if (rx != 0 || ry != 0 || rz != 0) return fail("the first DP has a position residual");
+      dp.position = origin;
+    } else {
+      const double z = predicted_height(p, x, y) + ps * double(rz);
+      dp.position = glm::vec3(p.origin + p.frame.u * x + p.frame.v * y + p.frame.n * z);
+    }
+    if (!std::isfinite(dp.position.x) || !std::isfinite(dp.position.y) || !std::isfinite(dp.position.z))
+      return fail("position is not finite");
+    const RotationCode code{res.s[s_rot_index][i], {res.s[s_rot_a][i], res.s[s_rot_b][i], res.s[s_rot_c][i]}};
+    const std::int32_t turns = res.s[s_rot_turn][i], fine = res.s[s_rot_fine][i];
+    if (turns < 0 || turns > 3) return fail("invalid quarter-turn count");
+    if (fine != 0 && fine != 1) return fail("invalid frame precision flag");
+    Frame f;
+    const Frame straight = first ? first_frame(first_normal, first_u) : tilted_frame(p.frame, p.k_u, p.k_v, x, y);
+    if (!apply_rotation(quarter_turns(straight, turns), code, fine ? fs * k_fine_frame_step : fs, f))
+      return fail("invalid rotation code");
+    store_frame(f, dp);
+
+    const std::int64_t cu_next = std::int64_t(p.cu) + res.s[s_k_u][i], cv_next = std::int64_t(p.cv) + res.s[s_k_v][i];
+    if (std::llabs(cu_next) > k_max_curvature_code || std::llabs(cv_next) > std::llabs(cu_next))
+      return fail("curvature code out of range or |k_v| > |k_u|");
+    const std::int32_t cu = std::int32_t(cu_next), cv = std::int32_t(cv_next);
+    res.cu[i] = cu, res.cv[i] = cv;
+    dp.k_u = float(curvature_from_code(cu, params.curvature_floor));
+    dp.k_v = float(curvature_from_code(cv, params.curvature_floor));
+    if (!std::isfinite(dp.k_u)) return fail("curvature overflows");
+    dp.lambda_u = half_width(dp.k_u, epsilon, delta);
+    dp.lambda_v = half_width(dp.k_v, epsilon, delta);
+
+    const std::int64_t colour_next = std::int64_t(colour) + res.s[s_colour][i];
+    if (colour_next < 0 || colour_next >= palette_count) return fail("palette index out of range");
+    colour = std::int32_t(colour_next);
+    const std::uint8_t* c = palette_bytes.data() + std::size_t(colour) * 6;
+    dp.diffuse = Rgb8{c[0], c[1], c[2]};
+    dp.specular = Rgb8{c[3], c[4], c[5]};
+  }
+  return {};
+}
+
+} // namespace dp

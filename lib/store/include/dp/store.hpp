@@ -1,0 +1,159 @@
+// The .dps store: a versioned, checksummed, self-describing container of DP
+// chunks, read through a memory map.
+//
+// Layout (little-endian, format version 1.2):
+//   header      256 bytes: magic "DPSTORE\0", version, codec, counts, epsilon,
+//               delta, model bounds, table offset/length/checksum, model
+//               name (bytes 128..191), codec parameters (bytes 192..215: the
+//               dpq position step, frame step and curvature floor as float64,
+//               all zero for other codecs; 1.0 files have zeros there), the
+//               origin (bytes 216..239: three float64, finite; added in 1.2),
+//               reserved zeros, header checksum (XXH3 of bytes 0..247)
+//   chunk table chunk_count entries of 96 bytes: chunk id, patch id, DP count,
+//               bounds, normal cone, payload offset and length, payload checksum
+//   payloads    one per chunk, in table order
+// A reader validates the header, the table checksum and every offset and
+// length before touching a payload; payload checksums are checked on decode
+// (or all at once by verify_all()). Writers write a temporary file in the
+// target directory, fsync it and rename it into place.
+//
+// Every position in the store (DPs, model and chunk bounds) is relative to the
+// origin: world = origin + position, so float32 positions keep their
+// precision however far from the world origin the model lies. 1.0 and 1.1
+// files are read with origin 0 (their positions are world positions, and
+// those bytes are reserved zeros there).
+#pragma once
+
+#include <dp/differential_point.hpp>
+#include <dp/dpq_params.hpp>
+#include <dp/error.hpp>
+
+#include <glm/vec3.hpp>
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace dp {
+
+inline constexpr std::uint16_t k_store_version_major = 1;
+inline constexpr std::uint16_t k_store_version_minor = 2;
+inline constexpr std::size_t k_store_header_bytes = 256;
+inline constexpr std::size_t k_store_chunk_entry_bytes = 96;
+inline constexpr std::size_t k_store_model_name_bytes = 64;
+inline constexpr std::uint32_t k_store_max_chunks = 1u << 24;
+// At most this many DPs in one chunk (bounds what decoding one chunk allocates).
+inline constexpr std::uint32_t k_store_max_chunk_dps = 1u << 24;
+// A dpq DP costs at least 0.2 bits, so a dpq payload of B bytes holds at most
+// 64 B + 64 DPs; a table claiming more is refused before anything is allocated.
+inline constexpr std::uint64_t k_dpq_max_dps_per_byte = 64;
+
+// Chunk codecs (codec.hpp, a layer above the store, encodes and decodes any of them).
+enum class Codec : std::uint32_t {
+  raw = 0,     // the paper's 62-byte DP, lossless
+  dpq = 1,     // quantized, predicted, range-coded (codec_dpq.hpp)
+  draco = 2,   // baseline: Draco point cloud (codec_draco.hpp)
+  meshopt = 3, // baseline: meshoptimizer vertex codec + filters, then zstd (codec_meshopt.hpp)
+};
+
+const char* codec_name(Codec codec);
+Result<Codec> parse_codec(std::string_view name);
+
+struct StoreHeader {
+  std::uint16_t version_major = k_store_version_major;
+  std::uint16_t version_minor = k_store_version_minor;
+  Codec codec = Codec::raw;
+  std::uint32_t chunk_count = 0;
+  std::uint64_t dp_count = 0;
+  std::uint32_t patch_count = 0;
+  double epsilon = 0, delta = 0;
+  glm::dvec3 bounds_min{0.0}, bounds_max{0.0}; // relative to origin
+  std::string model_name; // at most 63 bytes
+  DpqParams dpq;          // codec dpq only; all zero otherwise
+  glm::dvec3 origin{0.0}; // world position of the DPs' frame (SampledModel::origin)
+};
+
+struct ChunkInfo {
+  std::uint32_t chunk_id = 0;
+  std::uint32_t patch_id = 0;
+  std::uint32_t dp_count = 0;
+  glm::vec3 bounds_min{0.0f}, bounds_max{0.0f}; // relative to the store's origin
+  // Every normal n of the chunk has dot(n, cone_axis) >= cone_cos; cone_cos = -1
+  // means no restriction.
+  glm::vec3 cone_axis{0.0f, 0.0f, 1.0f};
+  float cone_cos = -1.0f;
+  std::uint64_t payload_offset = 0;
+  std::uint64_t payload_bytes = 0;
+  std::uint64_t checksum = 0;
+};
+
+// Whether a payload of payload_bytes bytes can hold dp_count DPs of the
+// codec: exactly 62 bytes each for raw; for the others at most
+// k_dpq_max_dps_per_byte DPs a byte (plus 64), and never more than
+// k_store_max_chunk_dps. Lets a reader refuse a count before allocating for it.
+Status check_payload_holds(Codec codec, std::uint64_t dp_count, std::uint64_t payload_bytes);
+
+// Bounds and normal cone of a set of DPs (fills those ChunkInfo fields only).
+void describe_chunk(std::span<const DifferentialPoint> dps, ChunkInfo& info);
+
+// What a writer needs: the header (counts are filled in from the chunks) and
+// one encoded payload per chunk.
+struct StoreContents {
+  StoreHeader header;
+  std::vector<ChunkInfo> chunks;                   // offsets and checksums filled in on write
+  std::vector<std::vector<std::uint8_t>> payloads; // payloads[i] belongs to chunks[i]
+};
+
+// Serialises contents into one byte buffer (the whole file).
+Result<std::vector<std::uint8_t>> serialize_store(const StoreContents& contents);
+
+// Writes atomically: temporary file beside `path`, fsync, rename. On any
+// failure the temporary is removed and an existing file at `path` is untouched.
+Status write_file_atomic(const std::string& path, std::span<const std::uint8_t> bytes);
+
+// A validated view of store bytes (memory-mapped or in memory). Does not own them.
+class StoreView {
+public:
+  // Validates header and table; `source` names the input in error messages.
+  static Result<StoreView> parse(std::span<const std::uint8_t> bytes, std::string source);
+
+  const StoreHeader& header() const { return header_; }
+  std::span<const ChunkInfo> chunks() const { return chunks_; }
+  std::span<const std::uint8_t> bytes() const { return bytes_; }
+  // The payload bytes of chunk i (range validated at parse, checksum not checked).
+  std::span<const std::uint8_t> payload(std::size_t i) const;
+  Status verify_chunk(std::size_t i) const;
+  // Decoding a chunk is the codec's job: decode_chunk() in codec.hpp.
+  const std::string& source() const { return source_; }
+
+private:
+  std::span<const std::uint8_t> bytes_;
+  StoreHeader header_;
+  std::vector<ChunkInfo> chunks_;
+  std::string source_;
+};
+
+// A store file mapped read-only. Movable, not copyable; unmaps on destruction.
+class Store {
+public:
+  static Result<Store> open(const std::string& path);
+  Store(Store&&) noexcept;
+  Store& operator=(Store&&) noexcept;
+  ~Store();
+  Store(const Store&) = delete;
+  Store& operator=(const Store&) = delete;
+
+  const StoreView& view() const { return *view_; }
+  std::uint64_t file_bytes() const { return size_; }
+
+private:
+  Store() = default;
+  void* map_ = nullptr;
+  std::size_t size_ = 0;
+  std::unique_ptr<StoreView> view_;
+};
+
+} // namespace dp

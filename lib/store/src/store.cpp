@@ -1,0 +1,393 @@
+#include <dp/bytes.hpp>
+#include <dp/store.hpp>
+
+#include <glm/geometric.hpp>
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <string>
+
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+namespace dp {
+namespace {
+
+constexpr char k_magic[8] = {'D', 'P', 'S', 'T', 'O', 'R', 'E', '\0'};
+constexpr std::size_t k_header_checksum_offset = k_store_header_bytes - 8;
+
+std::string sys_error() { return std::strerror(errno); }
+
+} // namespace
+
+const char* codec_name(Codec codec) {
+  switch (codec) {
+  case Codec::raw: return "raw";
+  case Codec::dpq: return "dpq";
+  case Codec::draco: return "draco";
+  case Codec::meshopt: return "meshopt";
+  }
+  return "unknown";
+}
+
+Result<Codec> parse_codec(std::string_view name) {
+  for (Codec c : {Codec::raw, Codec::dpq, Codec::draco, Codec::meshopt})
+    if (name == codec_name(c)) return c;
+  return make_error(ErrorCode::unknown_codec,
+                    "unknown codec '" + std::string(name) + "' (available: raw, dpq, draco, meshopt)");
+}
+
+void describe_chunk(std::span<const DifferentialPoint> dps, ChunkInfo& info) {
+  info.dp_count = std::uint32_t(dps.size());
+  if (dps.empty()) {
+    info.bounds_min = info.bounds_max = glm::vec3(0.0f);
+    info.cone_axis = glm::vec3(0.0f, 0.0f, 1.0f);
+    info.cone_cos = -1.0f;
+    return;
+  }
+  glm::vec3 lo = dps[0].position, hi = dps[0].position;
+  glm::dvec3 sum(0.0);
+  for (const DifferentialPoint& dp : dps) {
+    lo = glm::min(lo, dp.position);
+    hi = glm::max(hi, dp.position);
+    sum += glm::dvec3(dp.normal);
+  }
+  info.bounds_min = lo;
+  info.bounds_max = hi;
+  const double len = glm::length(sum);
+  if (!(len > 1e-6 * double(dps.size()))) {
+    info.cone_axis = glm::vec3(0.0f, 0.0f, 1.0f);
+    info.cone_cos = -1.0f;
+    return;
+  }
+  const glm::dvec3 axis = sum / len;
+  double min_cos = 1.0;
+  for (const DifferentialPoint& dp : dps) min_cos = std::fmin(min_cos, glm::dot(axis, glm::dvec3(dp.normal)));
+  info.cone_axis = glm::vec3(axis);
+  // Round outward so float rounding of the axis never excludes a normal.
+  info.cone_cos = float(std::fmax(-1.0, min_cos - 1e-5));
+}
+
+Result<std::vector<std::uint8_t>> serialize_store(const StoreContents& contents) {
+  const StoreHeader& h = contents.header;
+  if (contents.chunks.size() != contents.payloads.size())
+    return make_error(ErrorCode::invalid_argument, "chunk and payload counts differ");
+  if (contents.chunks.size() > k_store_max_chunks)
+    return make_error(ErrorCode::out_of_range, "too many chunks: " + std::to_string(contents.chunks.size()));
+  if (h.model_name.size() >= k_store_model_name_bytes)
+    return make_error(ErrorCode::invalid_argument, "model name longer than 63 bytes");
+  std::uint64_t dp_count = 0;
+  for (const ChunkInfo& c : contents.chunks) dp_count += c.dp_count;
+
+  const std::uint64_t table_offset = k_store_header_bytes;
+  const std::uint64_t table_bytes = contents.chunks.size() * k_store_chunk_entry_bytes;
+  std::vector<std::uint8_t> table;
+  table.reserve(table_bytes);
+  ByteWriter tw(table);
+  std::uint64_t offset = table_offset + table_bytes;
+  for (std::size_t i = 0; i < contents.chunks.size(); ++i) {
+    const ChunkInfo& c = contents.chunks[i];
+    const std::vector<std::uint8_t>& payload = contents.payloads[i];
+    tw.put(c.chunk_id);
+    tw.put(c.patch_id);
+    tw.put(c.dp_count);
+    tw.put(std::uint32_t(0)); // flags
+    for (int k = 0; k < 3; ++k) tw.put(c.bounds_min[k]);
+    for (int k = 0; k < 3; ++k) tw.put(c.bounds_max[k]);
+    for (int k = 0; k < 3; ++k) tw.put(c.cone_axis[k]);
+    tw.put(c.cone_cos);
+    tw.put(offset);
+    tw.put(std::uint64_t(payload.size()));
+    tw.put(checksum64(payload));
+    tw.put_zeros(16);
+    offset += payload.size();
+  }
+
+  std::vector<std::uint8_t> file;
+  file.reserve(offset);
+  ByteWriter w(file);
+  for (char c : k_magic) w.put(std::uint8_t(c));
+  w.put(h.version_major);
+  w.put(h.version_minor);
+  w.put(std::uint32_t(k_store_header_bytes));
+  w.put(std::uint32_t(h.codec));
+  w.put(std::uint32_t(contents.chunks.size()));
+  w.put(dp_count);
+  w.put(h.patch_count);
+  w.put(std::uint32_t(k_store_chunk_entry_bytes));
+  w.put(h.epsilon);
+  w.put(h.delta);
+  for (int k = 0; k < 3; ++k) w.put(h.bounds_min[k]);
+  for (int k = 0; k < 3; ++k) w.put(h.bounds_max[k]);
+  w.put(table_offset);
+  w.put(table_bytes);
+  w.put(checksum64(table));
+  w.put_fixed_string(h.model_name, k_store_model_name_bytes);
+  const DpqParams none{};
+  if (h.codec != Codec::dpq && !(h.dpq == none))
+    return make_error(ErrorCode::invalid_argument, "dpq parameters set for codec " + std::string(codec_name(h.codec)));
+  if (h.codec == Codec::dpq) {
+    if (Status s = validate_dpq_params(h.dpq); !s) return s.error();
+  }
+  w.put(h.dpq.position_step);
+  w.put(h.dpq.frame_step);
+  w.put(h.dpq.curvature_floor);
+  if (!std::isfinite(h.origin.x) || !std::isfinite(h.origin.y) || !std::isfinite(h.origin.z))
+    return make_error(ErrorCode::invalid_argument, "origin is not finite");
+  // Older minors are written too (a streamed 1.1 store is rebuilt byte for
+  // byte); their reserved zeros are where the origin goes, so only origin 0 fits.
+  if (h.version_major != k_store_version_major || h.version_minor > k_store_version_minor)
+    return make_error(ErrorCode::unsupported_version, "cannot write format " + std::to_string(h.version_major) + "." +
+                                                          std::to_string(h.version_minor) + ", this build writes " +
+                                                          std::to_string(k_store_version_major) + ".0 to " +
+                                                          std::to_string(k_store_version_major) + "." +
+                                                          std::to_string(k_store_version_minor));
+  if (h.version_minor < 2 && h.origin != glm::dvec3(0.0))
+    return make_error(ErrorCode::invalid_argument, "format 1." + std::to_string(h.version_minor) + " has no origin");
+  for (int k = 0; k < 3; ++k) w.put(h.origin[k]);
+  w.put_zeros(k_header_checksum_offset - w.size()); // reserved
+  w.put(checksum64(std::span(file.data(), k_header_checksum_offset)));
+  w.put_bytes(table);
+  for (const auto& payload : contents.payloads) w.put_bytes(payload);
+  return file;
+}
+
+Status write_file_atomic(const std::string& path, std::span<const std::uint8_t> bytes) {
+  namespace fs = std::filesystem;
+  const fs::path target(path);
+  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  std::string tmpl = (dir / ("." + target.filename().string() + ".tmp.XXXXXX")).string();
+  const int fd = ::mkstemp(tmpl.data());
+  if (fd < 0) return make_error(ErrorCode::io, path + ": cannot create a temporary file in " + dir.string() + ": " + sys_error());
+  auto fail = [&](const std::string& what) {
+    const std::string err = sys_error();
+    ::close(fd);
+    ::unlink(tmpl.c_str());
+    return Status(make_error(ErrorCode::io, path + ": " + what + ": " + err));
+  };
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return fail("write failed");
+    }
+    done += std::size_t(n);
+  }
+  if (::fchmod(fd, 0644) != 0) return fail("chmod failed");
+  if (::fsync(fd) != 0) return fail("fsync failed");
+  if (::close(fd) != 0) {
+    const std::string err = sys_error();
+    ::unlink(tmpl.c_str());
+    return make_error(ErrorCode::io, path + ": close failed: " + err);
+  }
+  if (::rename(tmpl.c_str(), path.c_str()) != 0) {
+    const std::string err = sys_error();
+    ::unlink(tmpl.c_str());
+    return make_error(ErrorCode::io, path + ": rename failed: " + err);
+  }
+  // Make the rename durable too.
+  if (const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY); dfd >= 0) {
+    ::fsync(dfd);
+    ::close(dfd);
+  }
+  return {};
+}
+
+Result<StoreView> StoreView::parse(std::span<const std::uint8_t> bytes, std::string source) {
+  auto err = [&](ErrorCode code, const std::string& what) { return make_error(code, source + ": " + what); };
+  if (bytes.size() < k_store_header_bytes)
+    return err(bytes.size() >= 8 && std::memcmp(bytes.data(), k_magic, 8) == 0 ? ErrorCode::truncated
+                                                                               : ErrorCode::bad_magic,
+               "file is " + std::to_string(bytes.size()) + " bytes, shorter than the " +
+                   std::to_string(k_store_header_bytes) + "-byte header");
+  if (std::memcmp(bytes.data(), k_magic, 8) != 0) return err(ErrorCode::bad_magic, "not a .dps store (bad magic)");
+  StoreView view;
+  view.bytes_ = bytes;
+  view.source_ = source;
+  StoreHeader& h = view.header_;
+  ByteReader r(bytes.subspan(8, k_store_header_bytes - 8));
+  std::uint32_t header_bytes = 0, codec = 0, chunk_count = 0, entry_bytes = 0;
+  std::uint64_t table_offset = 0, table_bytes = 0, table_checksum = 0;
+  r.get(h.version_major);
+  r.get(h.version_minor);
+  if (h.version_major != k_store_version_major)
+    return err(ErrorCode::unsupported_version, "format version " + std::to_string(h.version_major) + "." +
+                                                   std::to_string(h.version_minor) + ", this build reads " +
+                                                   std::to_string(k_store_version_major) + ".x");
+  std::uint64_t stored_header_checksum = 0;
+  std::memcpy(&stored_header_checksum, bytes.data() + k_header_checksum_offset, 8);
+  if (checksum64(bytes.subspan(0, k_header_checksum_offset)) != stored_header_checksum)
+    return err(ErrorCode::checksum_mismatch, "header checksum mismatch (the header is damaged)");
+  r.get(header_bytes);
+  r.get(codec);
+  r.get(chunk_count);
+  r.get(h.dp_count);
+  r.get(h.patch_count);
+  r.get(entry_bytes);
+  r.get(h.epsilon);
+  r.get(h.delta);
+  for (int k = 0; k < 3; ++k) r.get(h.bounds_min[k]);
+  for (int k = 0; k < 3; ++k) r.get(h.bounds_max[k]);
+  r.get(table_offset);
+  r.get(table_bytes);
+  r.get(table_checksum);
+  r.get_fixed_string(k_store_model_name_bytes, h.model_name);
+  r.get(h.dpq.position_step);
+  r.get(h.dpq.frame_step);
+  r.get(h.dpq.curvature_floor);
+  if (h.version_minor >= 2)
+    for (int k = 0; k < 3; ++k) r.get(h.origin[k]);
+  if (r.failed()) return err(ErrorCode::corrupt, "header fields overrun the header");
+  if (header_bytes != k_store_header_bytes || entry_bytes != k_store_chunk_entry_bytes)
+    return err(ErrorCode::corrupt, "unexpected header or chunk entry size");
+  if (codec > std::uint32_t(Codec::meshopt)) return err(ErrorCode::unknown_codec, "codec id " + std::to_string(codec));
+  h.codec = Codec(codec);
+  if (h.codec == Codec::dpq) {
+    if (Status s = validate_dpq_params(h.dpq); !s) return err(s.error().code, "header: " + s.error().message);
+  } else if (!(h.dpq == DpqParams{})) {
+    return err(ErrorCode::corrupt, "codec parameters set for codec " + std::string(codec_name(h.codec)));
+  }
+  h.chunk_count = chunk_count;
+  if (!std::isfinite(h.origin.x) || !std::isfinite(h.origin.y) || !std::isfinite(h.origin.z))
+    return err(ErrorCode::out_of_range, "origin is not finite");
+  if (!(h.epsilon > 0.0 && h.epsilon <= 1.0) || !(h.delta > 0.0) || !std::isfinite(h.delta))
+    return err(ErrorCode::out_of_range, "epsilon or delta out of range");
+  if (chunk_count > k_store_max_chunks) return err(ErrorCode::out_of_range, "chunk count " + std::to_string(chunk_count));
+  if (table_offset != k_store_header_bytes || table_bytes != std::uint64_t(chunk_count) * k_store_chunk_entry_bytes)
+    return err(ErrorCode::corrupt, "chunk table offset or length inconsistent with the chunk count");
+  if (table_bytes > bytes.size() - table_offset)
+    return err(ErrorCode::truncated, "chunk table runs past the end of the file (" + std::to_string(bytes.size()) +
+                                         " bytes)");
+  const auto table = bytes.subspan(table_offset, table_bytes);
+  if (checksum64(table) != table_checksum) return err(ErrorCode::checksum_mismatch, "chunk table checksum mismatch");
+
+  ByteReader t(table);
+  view.chunks_.resize(chunk_count);
+  std::uint64_t dp_total = 0;
+  std::uint64_t expect_offset = table_offset + table_bytes;
+  for (std::uint32_t i = 0; i < chunk_count; ++i) {
+    ChunkInfo& c = view.chunks_[i];
+    std::uint32_t flags = 0;
+    t.get(c.chunk_id);
+    t.get(c.patch_id);
+    t.get(c.dp_count);
+    t.get(flags);
+    for (int k = 0; k < 3; ++k) t.get(c.bounds_min[k]);
+    for (int k = 0; k < 3; ++k) t.get(c.bounds_max[k]);
+    for (int k = 0; k < 3; ++k) t.get(c.cone_axis[k]);
+    t.get(c.cone_cos);
+    t.get(c.payload_offset);
+    t.get(c.payload_bytes);
+    t.get(c.checksum);
+    t.skip(16);
+    const std::string name = "chunk " + std::to_string(i);
+    if (c.payload_offset != expect_offset)
+      return err(ErrorCode::corrupt, name + ": payload offset " + std::to_string(c.payload_offset) +
+                                         " is not where the previous payload ends (" +
+                                         std::to_string(expect_offset) + ")");
+    if (c.payload_bytes > bytes.size() || c.payload_offset > bytes.size() - c.payload_bytes)
+      return err(ErrorCode::truncated, name + ": payload [" + std::to_string(c.payload_offset) + ", +" +
+                                           std::to_string(c.payload_bytes) + ") runs past the end of the file (" +
+                                           std::to_string(bytes.size()) + " bytes)");
+    if (c.dp_count > k_store_max_chunk_dps)
+      return err(ErrorCode::out_of_range, name + ": " + std::to_string(c.dp_count) + " DPs, more than a chunk may hold (" +
+                                              std::to_string(k_store_max_chunk_dps) + ")");
+    if (Status s = check_payload_holds(h.codec, c.dp_count, c.payload_bytes); !s)
+      return err(s.error().code, name + ": " + s.error().message);
+    expect_offset += c.payload_bytes;
+    dp_total += c.dp_count;
+  }
+  if (dp_total != h.dp_count)
+    return err(ErrorCode::corrupt, "chunks hold " + std::to_string(dp_total) + " DPs, the header says " +
+                                       std::to_string(h.dp_count));
+  if (expect_offset != bytes.size())
+    return err(expect_offset < bytes.size() ? ErrorCode::corrupt : ErrorCode::truncated,
+               "file is " + std::to_string(bytes.size()) + " bytes, the chunk table accounts for " +
+                   std::to_string(expect_offset));
+  return view;
+}
+
+std::span<const std::uint8_t> StoreView::payload(std::size_t i) const {
+  const ChunkInfo& c = chunks_.at(i);
+  return bytes_.subspan(c.payload_offset, c.payload_bytes);
+}
+
+Status check_payload_holds(Codec codec, std::uint64_t dp_count, std::uint64_t payload_bytes) {
+  if (dp_count > k_store_max_chunk_dps)
+    return make_error(ErrorCode::out_of_range, std::to_string(dp_count) + " DPs, more than a chunk may hold (" +
+                                                   std::to_string(k_store_max_chunk_dps) + ")");
+  const bool fits = codec == Codec::raw ? payload_bytes == dp_count * k_raw_dp_bytes
+                                        : dp_count <= k_dpq_max_dps_per_byte * payload_bytes + 64;
+  if (!fits)
+    return make_error(ErrorCode::corrupt, std::string("a ") + codec_name(codec) + " payload of " +
+                                              std::to_string(payload_bytes) + " bytes cannot hold " +
+                                              std::to_string(dp_count) + " DPs");
+  return {};
+}
+
+Status StoreView::verify_chunk(std::size_t i) const {
+  if (i >= chunks_.size())
+    return make_error(ErrorCode::out_of_range, source_ + ": no chunk " + std::to_string(i));
+  if (checksum64(payload(i)) != chunks_[i].checksum)
+    return make_error(ErrorCode::checksum_mismatch, source_ + ": chunk " + std::to_string(i) + " (patch " +
+                                                        std::to_string(chunks_[i].patch_id) +
+                                                        "): payload checksum mismatch");
+  return {};
+}
+
+
+Result<Store> Store::open(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return make_error(ErrorCode::io, path + ": cannot open: " + sys_error());
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) {
+    const std::string e = sys_error();
+    ::close(fd);
+    return make_error(ErrorCode::io, path + ": stat failed: " + e);
+  }
+  if (!S_ISREG(st.st_mode)) {
+    ::close(fd);
+    return make_error(ErrorCode::io, path + ": not a regular file");
+  }
+  Store store;
+  store.size_ = std::size_t(st.st_size);
+  if (store.size_ > 0) {
+    void* map = ::mmap(nullptr, store.size_, PROT_READ, MAP_PRIVATE, fd, 0);
+    if (map == MAP_FAILED) {
+      const std::string e = sys_error();
+      ::close(fd);
+      return make_error(ErrorCode::io, path + ": mmap failed: " + e);
+    }
+    store.map_ = map;
+  }
+  ::close(fd);
+  Result<StoreView> view =
+      StoreView::parse(std::span(static_cast<const std::uint8_t*>(store.map_), store.size_), path);
+  if (!view) return view.error();
+  store.view_ = std::make_unique<StoreView>(std::move(view).value());
+  return store;
+}
+
+Store::Store(Store&& other) noexcept
+    : map_(std::exchange(other.map_, nullptr)), size_(std::exchange(other.size_, 0)), view_(std::move(other.view_)) {}
+
+Store& Store::operator=(Store&& other) noexcept {
+  if (this != &other) {
+    if (map_) ::munmap(map_, size_);
+    map_ = std::exchange(other.map_, nullptr);
+    size_ = std::exchange(other.size_, 0);
+    view_ = std::move(other.view_);
+  }
+  return *this;
+}
+
+Store::~Store() {
+  if (map_) ::munmap(map_, size_);
+}
+
+} // namespace dp
