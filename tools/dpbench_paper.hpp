@@ -1,6 +1,6 @@
 // dpbench --paper: the paper's Table 1 and Table 2 and a run-time-against-error
 // sweep on this machine's OpenGL, 800 x 600, all in process: sampling and
-// simplification with dp_common, stores built in memory, headless renders with
+// simplification with dp::simplify, stores built in memory, headless renders with
 // dp_render, image errors with dp_client's image_compare.
 #pragma once
 

@@ -1,5 +1,5 @@
 // The dpq codec (see codec_dpq.hpp for the format and its error bounds).
-// Built with -ffp-contract=off (common/CMakeLists.txt): the prediction code
+// Built with -ffp-contract=off (lib/codec/CMakeLists.txt): the prediction code
 // below must round identically in encoder and decoder.
 #include "point_order.hpp"
 #include "range_coder.hpp"
