@@ -36,6 +36,9 @@ add_test(NAME stream.dpserve COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stream/tes
 set_tests_properties(stream.dpserve PROPERTIES LABELS stream TIMEOUT 300)
 add_test(NAME stream.view COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stream/test_view_stream.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(stream.view PROPERTIES LABELS stream TIMEOUT 300)
+# The window under an Xvfb the test starts: streamed pictures, keys, title.
+add_test(NAME stream.window COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stream/test_view_window.sh ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties(stream.window PROPERTIES LABELS "stream;window" TIMEOUT 300)
 
 # Bounded libFuzzer runs of every fuzz target (clang build in build-fuzz/), two
 # at a time: run alone, so the fuzzers have both cores and slow nothing else.

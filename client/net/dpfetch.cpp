@@ -50,7 +50,7 @@ int main(int argc, char** argv) {
   CLI::App app{"Stream a model from a dpserve (no GL). Views are sent in order, each once the server has sent\n"
                "everything the previous one needs; the last one also asks for the rest of the model, unless\n"
                "--visible-only. Exit status: 0 done, 1 error, 2 timeout."};
-  std::string endpoint, model, out_path, stats_path, viewport = "800x600";
+  std::string endpoint, model, out_path, stats_path, viewport = "800x600", up = "z";
   std::vector<std::string> view_specs;
   bool visible_only = false, reconnect = false, quiet = false;
   double timeout_seconds = 60.0;
@@ -60,6 +60,8 @@ int main(int argc, char** argv) {
   app.add_option("-o,--output", out_path, "write the streamed model as a store (needs the whole model)");
   app.add_option("--view", view_specs, "NAME[@DISTANCE_FACTOR], repeatable (default three-quarter)");
   app.add_option("--viewport", viewport, "WIDTHxHEIGHT the views are for")->capture_default_str();
+  app.add_option("--up", up, "the model's up axis for the named views: x, y or z")->capture_default_str()
+      ->check(CLI::IsMember({"x", "y", "z"}));
   app.add_flag("--visible-only", visible_only, "stop once the last view's chunks have arrived");
   app.add_flag("--reconnect", reconnect, "retry a lost connection with backoff, asking only for missing chunks");
   app.add_option("--timeout", timeout_seconds, "give up after this many seconds")->capture_default_str();
@@ -120,7 +122,8 @@ int main(int argc, char** argv) {
       if (f.views.empty()) {
         if (const std::optional<dp::protocol::ModelInfo> info = r.model_info()) {
           for (std::size_t i = 0; i < view_specs.size(); ++i) {
-            dp::Result<dp::protocol::View> v = dp::net::view_for_spec(view_specs[i], info->header, width, height);
+            dp::Result<dp::protocol::View> v = dp::net::view_for_spec(view_specs[i], info->header, width, height,
+                                                                          *dp::parse_up_axis(up));
             if (!v) {
               std::fprintf(stderr, "dpfetch: error: %s\n", v.error().message.c_str());
               return 1;

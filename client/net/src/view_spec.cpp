@@ -9,7 +9,7 @@
 namespace dp::net {
 
 Result<protocol::View> view_for_spec(std::string_view spec, const StoreHeader& model, std::uint32_t width,
-                                     std::uint32_t height) {
+                                     std::uint32_t height, UpAxis up) {
   const std::size_t at = spec.find('@');
   const std::string_view name = spec.substr(0, at);
   double factor = 1.0;
@@ -24,7 +24,7 @@ Result<protocol::View> view_for_spec(std::string_view spec, const StoreHeader& m
   view.viewport_width = width;
   view.viewport_height = height;
   Camera& c = view.camera;
-  if (width == 0 || height == 0 || !camera_for_view(name, model.bounds_min, model.bounds_max, double(width) / height, c))
+  if (width == 0 || height == 0 || !camera_for_view(name, model.bounds_min, model.bounds_max, double(width) / height, c, up))
     return make_error(ErrorCode::invalid_argument,
                       "view '" + std::string(spec) +
                           "': expected front, back, left, right, top, bottom or three-quarter, optionally @FACTOR");

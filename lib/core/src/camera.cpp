@@ -79,8 +79,30 @@ double projected_radius_pixels(const Camera& camera, const glm::dvec3& lo, const
   return std::asin(radius / distance) / half_fov * 0.5 * viewport_height;
 }
 
+std::optional<UpAxis> parse_up_axis(std::string_view name) {
+  if (name == "x") return UpAxis::x;
+  if (name == "y") return UpAxis::y;
+  if (name == "z") return UpAxis::z;
+  return std::nullopt;
+}
+
+namespace {
+
+// The rotation taking +z to the up axis: y up (x, y, z) -> (x, z, -y), a
+// quarter turn about x; x up the cyclic (x, y, z) -> (z, x, y).
+glm::dvec3 z_up_to(UpAxis up, const glm::dvec3& v) {
+  switch (up) {
+  case UpAxis::x: return {v.z, v.x, v.y};
+  case UpAxis::y: return {v.x, v.z, -v.y};
+  case UpAxis::z: break;
+  }
+  return v;
+}
+
+} // namespace
+
 bool camera_for_view(std::string_view name, const glm::dvec3& lo, const glm::dvec3& hi, double aspect,
-                     Camera& camera) {
+                     Camera& camera, UpAxis up_axis) {
   glm::dvec3 dir;
   glm::dvec3 up(0.0, 0.0, 1.0);
   if (name == "front") dir = {0, -1, 0};
@@ -91,6 +113,8 @@ bool camera_for_view(std::string_view name, const glm::dvec3& lo, const glm::dve
   else if (name == "bottom") dir = {0, 0, -1}, up = {0, 1, 0};
   else if (name == "three-quarter") dir = glm::normalize(glm::dvec3(0.6, -1.0, 0.55));
   else return false;
+  dir = z_up_to(up_axis, dir);
+  up = z_up_to(up_axis, up);
   const glm::dvec3 centre = 0.5 * (lo + hi);
   const double radius = std::max(0.5 * glm::length(hi - lo), 1e-12);
   camera.fov_y_degrees = 40.0;

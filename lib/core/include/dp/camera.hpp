@@ -8,6 +8,7 @@
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 
+#include <optional>
 #include <string_view>
 
 namespace dp {
@@ -57,10 +58,19 @@ double projected_radius_pixels(const Camera& camera, const glm::dvec3& box_min, 
 // one, which keeps a 24-bit depth buffer's precision when the eye is inside.
 void fit_depth_range(Camera& camera, const glm::dvec3& box_min, const glm::dvec3& box_max);
 
-// A camera that frames the box from a named direction: "front" (-y), "back",
-// "left" (-x), "right", "top" (+z), "bottom", "three-quarter" (front-right,
-// above). Returns false for an unknown name. z is up; near/far bracket the box.
+// The model axis the named views take as up: a y-up model (CAD, scans) seen
+// with z up is viewed from the side and its "top" from the front.
+enum class UpAxis : int { x = 0, y = 1, z = 2 };
+// "x", "y" or "z"; nullopt otherwise.
+std::optional<UpAxis> parse_up_axis(std::string_view name);
+
+// A camera that frames the box from a named direction. With z up: "front"
+// (-y), "back", "left" (-x), "right", "top" (+z), "bottom", "three-quarter"
+// (front-right, above). Another up axis turns all of them by the rotation
+// taking +z to it (y up: front looks from +z, top from +y; x up: top from +x),
+// so every view keeps its meaning. Returns false for an unknown name;
+// near/far bracket the box.
 bool camera_for_view(std::string_view name, const glm::dvec3& box_min, const glm::dvec3& box_max, double aspect,
-                     Camera& camera);
+                     Camera& camera, UpAxis up_axis = UpAxis::z);
 
 } // namespace dp
