@@ -5,7 +5,7 @@
 #   simplify   coverage test, simplification, model checks                  (surface)
 #   store      the .dps format: header, chunk table, atomic writes, reader  (core)
 #   codec      chunk codecs: raw, dpq, Draco and meshopt baselines          (store)
-#   builder    sampled model -> encoded chunks -> store                     (surface, codec)
+#   builder    model -> sampled, simplified, encoded chunks -> store        (simplify, codec)
 #
 # so a server links the store without the surface evaluator, and the
 # protocol (protocol/, on the store) without Draco.

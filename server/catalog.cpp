@@ -1,8 +1,7 @@
 #include "catalog.hpp"
 
+#include <dp/model_builder.hpp>
 #include <dp/model_io.hpp>
-#include <dp/sampling.hpp>
-#include <dp/store_builder.hpp>
 
 #include <cstdlib>
 #include <filesystem>
@@ -94,18 +93,18 @@ Result<Catalog> Catalog::open_root(const std::string& root, const Log& log) {
 Result<Catalog> Catalog::builtin_teapot(const std::string& cache_dir, const Log& log) {
   const std::string path = (fs::path(cache_dir) / "teapot.dps").string();
   Result<Store> store = Store::open(path);
-  if (!store || store.value().view().header().model_name != "teapot") {
+  // A cache from before the default became simplified dpq held a raw store: rebuilt.
+  if (!store || store.value().view().header().model_name != "teapot" || store.value().view().header().codec != Codec::dpq) {
     std::error_code ec;
     fs::create_directories(cache_dir, ec);
     if (ec) return make_error(ErrorCode::io, cache_dir + ": cannot create the cache folder: " + ec.message());
     log("building the built-in teapot into " + path);
     Result<Model> model = builtin_model("teapot");
     if (!model) return model.error();
-    Result<SampledModel> sampled = sample_model(model.value(), SamplingParams{});
-    if (!sampled) return sampled.error();
-    Result<StoreContents> contents = build_store_contents(sampled.value(), "teapot", Codec::raw);
-    if (!contents) return contents.error();
-    Result<std::vector<std::uint8_t>> bytes = serialize_store(contents.value());
+    // What `dpbuild teapot` writes: sampled, simplified, dpq.
+    Result<BuiltStore> built = build_store(model.value(), BuildOptions{});
+    if (!built) return built.error();
+    Result<std::vector<std::uint8_t>> bytes = serialize_store(built.value().contents);
     if (!bytes) return bytes.error();
     if (Status s = write_file_atomic(path, bytes.value()); !s) return s.error();
     store = Store::open(path);

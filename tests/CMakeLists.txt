@@ -24,6 +24,8 @@ set_tests_properties(cli.tools PROPERTIES LABELS cli TIMEOUT 300)
 add_executable(dp_render_tests render/test_render.cpp)
 target_link_libraries(dp_render_tests PRIVATE dp_render dp_builder dp_simplify GTest::gtest_main)
 gtest_discover_tests(dp_render_tests PROPERTIES LABELS render TIMEOUT 300 DISCOVERY_TIMEOUT 60)
+add_test(NAME cli.progress COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_progress.sh ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties(cli.progress PROPERTIES LABELS cli TIMEOUT 300)
 add_test(NAME cli.view COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_view.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(cli.view PROPERTIES LABELS "cli;render" TIMEOUT 300)
 

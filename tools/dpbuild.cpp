@@ -1,10 +1,10 @@
 // dpbuild: sample a model into differential points and write a .dps store.
+#include "progress_bar.hpp"
+
 #include <dp/codec.hpp>
+#include <dp/model_builder.hpp>
 #include <dp/model_check.hpp>
 #include <dp/model_io.hpp>
-#include <dp/sampling.hpp>
-#include <dp/simplify.hpp>
-#include <dp/store_builder.hpp>
 #include <dp/warp.hpp>
 
 #include <CLI/CLI.hpp>
@@ -41,7 +41,8 @@ int main(int argc, char** argv) {
       ->capture_default_str()->check(CLI::Range(1, 20000));
   app.add_option("--epsilon", params.epsilon, "max principal error, in (0, 1]")->capture_default_str();
   app.add_option("--delta", params.delta,
-                 "max principal half-width in model units (default: 0.02 x bounding diagonal)");
+                 "max principal half-width in model units (default: 3 x the median distance between "
+                 "grid-adjacent samples, so unsimplified rectangles overlap at any grid and scale)");
   app.add_option("--codec", codec_arg, "chunk codec: dpq (compact), raw (62 B/DP), draco, meshopt (baselines)")
       ->capture_default_str();
   std::uint64_t warp_seed = 0;
@@ -65,7 +66,7 @@ int main(int argc, char** argv) {
   app.add_option("--check-holes-grid", holes_grid, "holes check samples per patch along u and v (default 4 x --grid)")
       ->check(CLI::Range(1, 20000));
   app.add_flag("--json", json, "print one JSON summary object on stdout");
-  app.add_flag("-q,--quiet", quiet, "no progress output on stderr");
+  app.add_flag("-q,--quiet", quiet, "no progress output on stderr (a bar on a terminal, plain lines otherwise)");
   CLI11_PARSE(app, argc, argv);
 
   params.orientation = orient_arg == "keep"   ? dp::Orientation::keep
@@ -81,43 +82,38 @@ int main(int argc, char** argv) {
   if (!quiet) std::fprintf(stderr, "dpbuild: %s: %zu patches, sampling %d x %d per patch\n",
                            model.value().name.c_str(), model.value().patches.size(), params.grid, params.grid);
 
-  const auto t_sample = std::chrono::steady_clock::now();
-  dp::Result<dp::SampledModel> sampled = dp::sample_model(model.value(), params);
-  if (!sampled) return fail(sampled.error());
-  const double seconds_sample = seconds_since(t_sample);
-  const dp::SampledModel* s_ptr = &sampled.value();
-  if (!quiet)
-    std::fprintf(stderr, "dpbuild: %zu DPs in %.3f s (%.2f M DPs/s)%s\n", s_ptr->dps.size(), seconds_sample,
-                 double(s_ptr->dps.size()) / seconds_sample * 1e-6, s_ptr->flipped ? ", normals flipped outward" : "");
-  const std::size_t sampled_dps = s_ptr->dps.size();
-
-  double seconds_simplify = 0.0;
-  std::uint64_t uncovered_witnesses = 0;
-  dp::SampledModel simplified;
-  if (!no_simplify) {
-    const auto t_simplify = std::chrono::steady_clock::now();
-    dp::Result<dp::SimplifyResult> r = dp::simplify(model.value(), *s_ptr, simplify_params);
-    if (!r) return fail(r.error());
-    simplified = dp::select_dps(*s_ptr, r.value().kept);
-    uncovered_witnesses = r.value().uncovered_witnesses;
-    s_ptr = &simplified;
-    seconds_simplify = seconds_since(t_simplify);
-    if (!quiet)
-      std::fprintf(stderr, "dpbuild: simplified to %zu DPs (%.2fx fewer) in %.3f s\n", simplified.dps.size(),
-                   double(sampled_dps) / double(std::max<std::size_t>(simplified.dps.size(), 1)), seconds_simplify);
+  dp::BuildOptions options;
+  options.sampling = params;
+  options.simplify = !no_simplify;
+  options.simplify_params = simplify_params;
+  options.codec = codec.value();
+  dp::tools::ProgressBar bar("dpbuild", !quiet, dp::tools::ProgressBar::stderr_is_terminal());
+  dp::Result<dp::BuiltStore> built = dp::build_store(model.value(), options, [&bar](dp::BuildStage stage, double f) {
+    bar.update(dp::build_stage_name(stage), f);
+  });
+  if (!built) return fail(built.error());
+  const dp::BuiltStore& b = built.value();
+  const dp::SampledModel& s = b.stored;
+  const std::size_t sampled_dps = b.sampled_dps;
+  const double seconds_sample = b.seconds_sample, seconds_simplify = b.seconds_simplify;
+  const std::uint64_t uncovered_witnesses = b.uncovered_witnesses;
+  const dp::StoreContents& contents = b.contents;
+  if (!quiet) {
+    std::fprintf(stderr, "dpbuild: %zu DPs sampled in %.3f s (%.2f M DPs/s)%s\n", sampled_dps, seconds_sample,
+                 double(sampled_dps) / seconds_sample * 1e-6, s.flipped ? ", normals flipped outward" : "");
+    if (!no_simplify)
+      std::fprintf(stderr, "dpbuild: simplified to %zu DPs (%.2fx fewer) in %.3f s\n", s.dps.size(),
+                   double(sampled_dps) / double(std::max<std::size_t>(s.dps.size(), 1)), seconds_simplify);
   }
-  const dp::SampledModel& s = *s_ptr;
 
   const auto t_write = std::chrono::steady_clock::now();
-  dp::Result<dp::StoreContents> contents = dp::build_store_contents(s, model.value().name, codec.value());
-  if (!contents) return fail(contents.error());
-  dp::Result<std::vector<std::uint8_t>> bytes = dp::serialize_store(contents.value());
+  dp::Result<std::vector<std::uint8_t>> bytes = dp::serialize_store(contents);
   if (!bytes) return fail(bytes.error());
   if (dp::Status st = dp::write_file_atomic(out_path, bytes.value()); !st) return fail(st.error());
-  const double seconds_write = seconds_since(t_write);
+  const double seconds_write = b.seconds_encode + seconds_since(t_write);
   const double seconds = seconds_since(t0);
   if (!quiet) std::fprintf(stderr, "dpbuild: wrote %s (%zu bytes, %zu chunks) in %.3f s\n", out_path.c_str(),
-                           bytes.value().size(), contents.value().chunks.size(), seconds);
+                           bytes.value().size(), contents.chunks.size(), seconds);
 
   nlohmann::json check_json;
   int exit_status = 0;
@@ -167,12 +163,13 @@ int main(int argc, char** argv) {
         {"seconds_simplify", seconds_simplify},
         {"uncovered_witnesses", uncovered_witnesses},
         {"patches", model.value().patches.size()},
-        {"chunks", contents.value().chunks.size()},
+        {"chunks", contents.chunks.size()},
         {"bytes", bytes.value().size()},
         {"raw_bytes", s.dps.size() * dp::k_raw_dp_bytes},
         {"seconds", seconds},
         {"seconds_sample", seconds_sample},
         {"seconds_write", seconds_write},
+        {"seconds_encode", b.seconds_encode},
         {"dps_per_second_sample", double(sampled_dps) / seconds_sample},
     };
     if (check) j["check"] = check_json;

@@ -1,3 +1,4 @@
-# dp::builder: the bridge from a sampled model to a store (chunks encoded
-# with a codec, the header filled in).
-dp_add_library(builder DEPENDS dp_surface dp_codec)
+# dp::builder: the bridge from a model to a store: sampled DPs into encoded
+# chunks and a header (store_builder), and the whole build, sample, simplify,
+# encode, that dpbuild and dpserve share (model_builder).
+dp_add_library(builder DEPENDS dp_simplify dp_codec)

@@ -53,6 +53,10 @@ check "dpserve builtin starts" start_server "$bin" "$tmp/builtin.log" --cache "$
 check "built into the cache" test -f "$tmp/cache/teapot.dps"
 check "dpfetch builtin" timeout 60 "$bin/dpfetch" "127.0.0.1:$port" teapot -o "$tmp/builtin.dps" -q
 check "builtin copy byte for byte" cmp -s "$tmp/builtin.dps" "$tmp/cache/teapot.dps"
+# The server's default is what `dpbuild teapot` writes by default (simplified, dpq), byte for byte.
+timeout 120 "$bin/dpbuild" teapot -o "$tmp/default.dps" -q
+check "builtin store is dpbuild's default" cmp -s "$tmp/cache/teapot.dps" "$tmp/default.dps"
+check "builtin store is dpq" test "$("$bin/dpinfo" "$tmp/cache/teapot.dps" --json | json_field /dev/stdin codec)" = '"dpq"'
 check "SIGINT exits 0" stop_server INT
 check "dpserve builtin restarts" start_server "$bin" "$tmp/again.log" --cache "$tmp/cache"
 check "cache reused" bash -c "! grep -q building '$tmp/again.log'"

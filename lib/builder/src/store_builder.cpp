@@ -10,7 +10,7 @@
 namespace dp {
 
 Result<StoreContents> build_store_contents(const SampledModel& sampled, const std::string& model_name, Codec codec,
-                                           const DpqErrorBounds& dpq_bounds) {
+                                           const DpqErrorBounds& dpq_bounds, const ProgressFn& progress) {
   if (model_name.size() >= k_store_model_name_bytes)
     return make_error(ErrorCode::invalid_argument, "model name '" + model_name + "' is longer than 63 bytes");
   if (sampled.patch_first.empty() || sampled.patch_first.back() != sampled.dps.size())
@@ -37,6 +37,7 @@ Result<StoreContents> build_store_contents(const SampledModel& sampled, const st
   // error bounds from its diagonal); the decoded bounds replace it at the end.
   glm::dvec3 decoded_min = h.bounds_min, decoded_max = h.bounds_max;
   for (std::uint32_t p = 0; p + 1 < sampled.patch_first.size(); ++p) {
+    report(progress, double(p) / double(sampled.patch_first.size() - 1));
     const std::span<const DifferentialPoint> dps(sampled.dps.data() + sampled.patch_first[p],
                                                  sampled.patch_first[p + 1] - sampled.patch_first[p]);
     ChunkInfo info;

@@ -146,11 +146,12 @@ public:
     tol_.reserve_absolute = float(params.reserve_diagonal_fraction * diagonal);
   }
 
-  Status place_witnesses(const Model& model) {
+  Status place_witnesses(const Model& model, const ProgressFn& progress) {
     const int g = s_.grid, d = params_.witness_density;
     const int wg = g * d;
     std::vector<SurfaceSample> samples;
     for (std::size_t p = 0; p < model.patches.size(); ++p) {
+      report(progress, 0.5 * double(p) / double(model.patches.size()));
       if (Status st = sample_surface(model.patches[p], wg, s_.flipped, samples); !st)
         return make_error(st.error().code, "patch " + std::to_string(p) + ": " + st.error().message);
       auto at = [&](int i, int j) { return samples[std::size_t(i) * std::size_t(wg) + std::size_t(j)].position; };
@@ -222,12 +223,14 @@ public:
     for (auto [q, w] : orphans_moved_) owned_[q].push_back(w);
   }
 
-  void run(SimplifyResult& result) {
+  void run(SimplifyResult& result, const ProgressFn& progress) {
     std::vector<double> keys(n_);
     for (std::uint32_t p = 0; p < n_; ++p) keys[p] = redundancy(p);
     IndexedMaxHeap heap(keys);
     std::vector<std::pair<std::uint32_t, std::uint32_t>> moves; // (new owner, index in the pruned DP's list)
-    while (!heap.empty()) {
+    const std::uint32_t step = std::max<std::uint32_t>(n_ / 1000, 1);
+    for (std::uint32_t popped = 0; !heap.empty(); ++popped) {
+      if (popped % step == 0) report(progress, 0.5 + 0.5 * double(popped) / double(n_));
       const std::uint32_t p = heap.pop();
       if (!try_prune(p, moves)) continue; // kept for good: it never returns to the heap
       for (auto [q, k] : moves) owned_[q].push_back(owned_[p][k]);
@@ -369,7 +372,8 @@ private:
 
 } // namespace
 
-Result<SimplifyResult> simplify(const Model& model, const SampledModel& sampled, const SimplifyParams& params) {
+Result<SimplifyResult> simplify(const Model& model, const SampledModel& sampled, const SimplifyParams& params,
+                                const ProgressFn& progress) {
   if (params.witness_density < 1 || params.witness_density > 16)
     return make_error(ErrorCode::invalid_argument, "witness density must be 1..16");
   if (params.max_neighbours < 8) return make_error(ErrorCode::invalid_argument, "max_neighbours must be >= 8");
@@ -378,11 +382,11 @@ Result<SimplifyResult> simplify(const Model& model, const SampledModel& sampled,
     return make_error(ErrorCode::invalid_argument, "sampled DPs do not match the model's patches and grid");
   if (sampled.dps.size() >= UINT32_MAX / 2) return make_error(ErrorCode::out_of_range, "too many DPs to simplify");
   Simplifier simplifier(sampled, params, control_bounds(model).diagonal());
-  if (Status s = simplifier.place_witnesses(relative_to(model, sampled.origin)); !s) return s.error();
+  if (Status s = simplifier.place_witnesses(relative_to(model, sampled.origin), progress); !s) return s.error();
   simplifier.build_neighbours();
   simplifier.settle_initial_owners();
   SimplifyResult result;
-  simplifier.run(result);
+  simplifier.run(result, progress);
   return result;
 }
 

@@ -96,7 +96,7 @@ double median_spacing(const SampledModel& s, std::size_t n) {
 
 } // namespace
 
-Result<SampledModel> sample_model(const Model& world, const SamplingParams& params) {
+Result<SampledModel> sample_model(const Model& world, const SamplingParams& params, const ProgressFn& progress) {
   if (params.grid < 1 || params.grid > 20000)
     return make_error(ErrorCode::invalid_argument, "grid must be 1..20000, got " + std::to_string(params.grid));
   if (!(params.epsilon > 0.0 && params.epsilon <= 1.0))
@@ -121,6 +121,7 @@ Result<SampledModel> sample_model(const Model& world, const SamplingParams& para
   std::vector<SurfaceDerivatives> derivs(n * n);
   double volume6 = 0.0; // 3 x signed volume, by the divergence theorem: sum of p . (pu x pv) du dv
   for (std::size_t pi = 0; pi < model.patches.size(); ++pi) {
+    report(progress, double(pi) / double(model.patches.size()));
     const Patch& patch = model.patches[pi];
     out.patch_first.push_back(std::uint32_t(out.dps.size()));
     const double du = (patch.u1 - patch.u0) / double(n), dv = (patch.v1 - patch.v0) / double(n);

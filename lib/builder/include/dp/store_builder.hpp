@@ -10,8 +10,9 @@
 
 namespace dp {
 
-// dpq_bounds: the error bounds of a dpq store (the default is what dpbuild writes).
+// dpq_bounds: the error bounds of a dpq store (the default is what dpbuild writes);
+// progress: per chunk.
 Result<StoreContents> build_store_contents(const SampledModel& sampled, const std::string& model_name, Codec codec,
-                                           const DpqErrorBounds& dpq_bounds = {});
+                                           const DpqErrorBounds& dpq_bounds = {}, const ProgressFn& progress = {});
 
 } // namespace dp

@@ -43,7 +43,10 @@ struct SimplifyResult {
 
 // `sampled` must come from sample_model(model, ...) (its grid, orientation,
 // patch ranges and origin are used to place the witnesses, in the DPs' frame).
-Result<SimplifyResult> simplify(const Model& model, const SampledModel& sampled, const SimplifyParams& params);
+// progress: per patch while witnesses are placed (the first half), then per
+// 1/1000th of the DPs taken from the pruning heap.
+Result<SimplifyResult> simplify(const Model& model, const SampledModel& sampled, const SimplifyParams& params,
+                                const ProgressFn& progress = {});
 
 // The sampled model restricted to `kept` (ascending indices), patch ranges rebuilt.
 SampledModel select_dps(const SampledModel& sampled, const std::vector<std::uint32_t>& kept);

@@ -6,6 +6,7 @@
 #include <dp/differential_point.hpp>
 #include <dp/error.hpp>
 #include <dp/patch.hpp>
+#include <dp/progress.hpp>
 
 #include <glm/vec3.hpp>
 
@@ -75,7 +76,8 @@ struct SampledModel {
 // Samples every patch of relative_to(model, model_origin(model)). Fails
 // (never emits NaN/Inf) when a parameter is out of range or a sample has no
 // finite frame; the error names the patch and (u,v).
-Result<SampledModel> sample_model(const Model& model, const SamplingParams& params);
+// progress: called per patch.
+Result<SampledModel> sample_model(const Model& model, const SamplingParams& params, const ProgressFn& progress = {});
 
 // Turns a DP's normal around, keeping the frame right-handed and the
 // curvature signs consistent with the new normal.

@@ -1,0 +1,45 @@
+// The whole build of a store from a model, as dpbuild runs it by default and
+// dpserve runs it for the built-in teapot: sample, simplify (unless asked
+// not to), encode every chunk. One function, so the server's default store is
+// byte for byte what `dpbuild MODEL` writes.
+#pragma once
+
+#include <dp/patch.hpp>
+#include <dp/progress.hpp>
+#include <dp/sampling.hpp>
+#include <dp/simplify.hpp>
+#include <dp/store.hpp>
+
+#include <functional>
+#include <string_view>
+
+namespace dp {
+
+struct BuildOptions {
+  SamplingParams sampling;
+  bool simplify = true;
+  SimplifyParams simplify_params;
+  Codec codec = Codec::dpq;
+  DpqErrorBounds dpq_bounds; // codec dpq only
+};
+
+enum class BuildStage { sample, simplify, encode };
+const char* build_stage_name(BuildStage stage); // "sample", "simplify", "encode"
+
+// Called on the building thread at the start of every stage (fraction 0),
+// during it and at its end (fraction 1); stages come in order, simplify only
+// when asked for.
+using BuildProgressFn = std::function<void(BuildStage stage, double fraction)>;
+
+struct BuiltStore {
+  SampledModel stored;           // the DPs the store holds (all sampled ones without simplification)
+  std::size_t sampled_dps = 0;
+  std::uint64_t uncovered_witnesses = 0; // simplify only
+  StoreContents contents;
+  double seconds_sample = 0, seconds_simplify = 0, seconds_encode = 0; // wall clock
+};
+
+// Fails with the failing stage's error (sampling, simplification or encoding).
+Result<BuiltStore> build_store(const Model& model, const BuildOptions& options, const BuildProgressFn& progress = {});
+
+} // namespace dp
