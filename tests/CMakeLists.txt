@@ -22,6 +22,9 @@ target_link_libraries(dp_render_tests PRIVATE dp_render GTest::gtest_main)
 gtest_discover_tests(dp_render_tests PROPERTIES LABELS render TIMEOUT 300 DISCOVERY_TIMEOUT 60)
 add_test(NAME cli.view COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_view.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(cli.view PROPERTIES LABELS "cli;render" TIMEOUT 300)
+# Every figure in README.md that names a command, rerun (the cheap ones) and compared.
+add_test(NAME cli.readme_figures COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_readme.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli.readme_figures PROPERTIES LABELS cli TIMEOUT 120)
 
 # Server and receiver end to end over loopback (in-process, bounded in time).
 file(GLOB stream_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stream/*.cpp)
