@@ -101,10 +101,11 @@ headline() {
   "bytes on the wire for the whole model")
     echo "exact $(json fetch.json bytes_received)" ;;
   "PSNR against the exact surface, foreground / interior")
+    # scripts/demo streams the store to dpview; --store draws the same pixels (tests/stream/test_view_stream.sh).
     have_gl || { echo "skip no GL client in $bin"; return; }
     echo "near $(fmt %.2f "$(json compare.json psnr_foreground)") 0.1"
     echo "near $(fmt %.2f "$(json compare.json psnr_interior)") 0.1" ;;
-  "dpq against raw, worst of three views")
+  "PSNR lost to dpq against raw, worst of three views")
     have_gl || { echo "skip no GL client in $bin"; return; }
     echo "near $(raw_dpq_gap) 0.005" ;;
   "at the paper's density: dp / best splat (ellipse)")
@@ -124,7 +125,7 @@ headline() {
 
 entries=("DPs sampled / stored" "points of the true surface left uncovered" "store size"
   "same DPs in raw / Draco / meshopt" "bytes on the wire for the whole model"
-  "PSNR against the exact surface, foreground / interior" "dpq against raw, worst of three views"
+  "PSNR against the exact surface, foreground / interior" "PSNR lost to dpq against raw, worst of three views"
   "at the paper's density: dp / best splat (ellipse)" "fps simplified / unsimplified, diffuse (one run)"
   "time to the complete picture over loopback (one run)")
 for e in "${entries[@]}"; do
