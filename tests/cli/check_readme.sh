@@ -25,11 +25,12 @@ set -u
 bin=$(cd "${1:?usage: check_readme.sh BIN_DIR [SOURCE_DIR] [README]}" && pwd)
 src=$(cd "${2:-$(dirname "$0")/../..}" && pwd)
 readme=${3:-$src/README.md}
+[ -r "$readme" ] || { echo "FAIL: cannot read $readme"; exit 1; }
+readme=$(cd "$(dirname "$readme")" && pwd)/$(basename "$readme") # the checks run in a temporary folder
 tmp=$(mktemp -d)
 . "$src/scripts/lib/dpserve.sh"
 trap 'stop_server TERM > /dev/null 2>&1 || true; rm -rf "$tmp"' EXIT
 . "$src/tests/lib/check.sh"
-[ -r "$readme" ] || { echo "FAIL: cannot read $readme"; exit 1; }
 
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 ok() { pass=$((pass + 1)); }
@@ -190,6 +191,11 @@ prose "the two commands: fuzz seconds in ctest" "tests/CMakeLists.txt: scripts/f
 if have_gl; then
   prose "headline: image size" "dpview --help" '^The teapot at .*, ([0-9]+ x [0-9]+),' '--size TEXT=([0-9]+x[0-9]+)' "$bin/dpview" --help
 fi
+
+# Every file README links to exists (anchors and web addresses aside).
+for link in $(grep -oE '\]\([^)#]+' "$readme" | sed 's/^](//' | grep -v '^https\?:'); do
+  if [ -e "$(dirname "$readme")/$link" ]; then ok; else fail "README links to $link, which does not exist"; fi
+done
 
 echo "readme figures: $pass passed, $failures failed"
 test "$failures" -eq 0
