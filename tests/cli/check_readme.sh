@@ -13,9 +13,10 @@
 # files that command wrote under bench/results/. A row without an entry, an entry
 # without its row, a figure cell with a digit in it or a row without a command fails.
 #
-# Figures elsewhere in README (defaults, the caption): the `prose` entries below, each
-# (name, pattern in README with one capture, pattern in the command's output with one
-# capture, command), compared exactly.
+# Figures elsewhere in README (defaults, the caption, the ports): the `prose` entries
+# below, each (name, command as shown, pattern in README with one capture, pattern in the
+# command's output with one capture, command), compared exactly. Last, every file README
+# links to must exist.
 #
 # Cheap commands only (under a minute on 2 cores): four dpbuild runs of the teapot,
 # dpinfo --holes, a loopback dpserve + dpfetch, two headless dpview renders and the
