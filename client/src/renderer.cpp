@@ -201,6 +201,14 @@ private:
   void make_splat_radii(Chunk& chunk);
   void set_common_uniforms(GLuint program, const Camera& camera, const FrameSettings& settings) const;
   void draw_chunks(GLuint vao, bool splats, const Camera& camera, FrameStats& stats);
+  Status check_frame(const FrameSettings& settings, int width, int height) const;
+  void begin_target(GLuint fbo, bool normals) const;
+  // One method a render path; each draws into the bound target and counts what it drew.
+  using Defines = std::vector<std::string>;
+  Status draw_dp(const Camera& camera, const FrameSettings& s, const Defines& defines, FrameStats& stats);
+  Status draw_flat_splats(const Camera& camera, const FrameSettings& s, const Defines& defines, FrameStats& stats);
+  Status draw_ellipses(const Camera& camera, const FrameSettings& s, const Defines& defines, FrameStats& stats);
+  Status draw_reference(const Camera& camera, const FrameSettings& s, const Defines& defines, FrameStats& stats);
 
   RendererConfig config_;
   std::map<std::uint32_t, Chunk> chunks_;
@@ -442,8 +450,7 @@ void GlRenderer::draw_chunks(GLuint vao, bool splats, const Camera& camera, Fram
   }
 }
 
-Result<FrameStats> GlRenderer::draw(const Camera& camera, const FrameSettings& s, int width, int height) {
-  const auto t0 = std::chrono::steady_clock::now();
+Status GlRenderer::check_frame(const FrameSettings& s, int width, int height) const {
   if (width < 1 || height < 1 || width > k_max_image_side || height > k_max_image_side)
     return make_error(ErrorCode::invalid_argument, "frame size " + std::to_string(width) + " x " +
                                                        std::to_string(height) + " is out of range");
@@ -452,6 +459,23 @@ Result<FrameStats> GlRenderer::draw(const Camera& camera, const FrameSettings& s
   if (!(s.shininess > 0.0f) || !std::isfinite(s.shininess) || !std::isfinite(s.ambient) ||
       !std::isfinite(glm::dot(s.light_position, s.light_position)))
     return make_error(ErrorCode::invalid_argument, "shininess, ambient and light position must be finite (shininess > 0)");
+  return {};
+}
+
+// Binds fbo (colour, and normals when asked for) cleared, with the depth
+// state every path starts from.
+void GlRenderer::begin_target(GLuint fbo, bool normals) const {
+  const GLenum both_buffers[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+  glNamedFramebufferDrawBuffers(fbo, normals ? 2 : 1, both_buffers);
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+  const float zero[4] = {0, 0, 0, 0};
+  glClearNamedFramebufferfv(fbo, GL_COLOR, 0, zero);
+  if (normals) glClearNamedFramebufferfv(fbo, GL_COLOR, 1, zero);
+}
+
+Result<FrameStats> GlRenderer::draw(const Camera& camera, const FrameSettings& s, int width, int height) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (Status st = check_frame(s, width, height); !st) return st.error();
   if (is_splat_path(s.path))
     for (auto& [id, c] : chunks_)
       if (c.count && !c.radii.id()) make_splat_radii(c);
@@ -461,19 +485,9 @@ Result<FrameStats> GlRenderer::draw(const Camera& camera, const FrameSettings& s
   if (s.light != LightMode::specular) defines.push_back("LIGHT_DIFFUSE");
   if (s.light != LightMode::diffuse) defines.push_back("LIGHT_SPECULAR");
   if (s.write_normals) defines.push_back("WRITE_NORMALS");
-  auto with = [&](std::initializer_list<const char*> extra) {
-    std::vector<std::string> d = defines;
-    d.insert(d.end(), extra.begin(), extra.end());
-    return d;
-  };
 
-  const GLenum both_buffers[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
-  glNamedFramebufferDrawBuffers(fbo_.id(), s.write_normals ? 2 : 1, both_buffers);
-  glBindFramebuffer(GL_FRAMEBUFFER, fbo_.id());
+  begin_target(fbo_.id(), s.write_normals);
   glViewport(0, 0, width, height);
-  const float zero[4] = {0, 0, 0, 0};
-  glClearNamedFramebufferfv(fbo_.id(), GL_COLOR, 0, zero);
-  if (s.write_normals) glClearNamedFramebufferfv(fbo_.id(), GL_COLOR, 1, zero);
   const float far_depth = 1.0f;
   glClearNamedFramebufferfv(fbo_.id(), GL_DEPTH, 0, &far_depth);
   glEnable(GL_DEPTH_TEST);
@@ -485,112 +499,14 @@ Result<FrameStats> GlRenderer::draw(const Camera& camera, const FrameSettings& s
 
   FrameStats stats;
   glBeginQuery(GL_TIME_ELAPSED, timer_.id());
-  const glm::dmat4 view = view_matrix(camera);
-  const glm::vec3 camera_right(view[0][0], view[1][0], view[2][0]), camera_up(view[0][1], view[1][1], view[2][1]);
   Status status;
   switch (s.path) {
   case Path::dp:
-  case Path::dp_analytic: {
-    Result<GLuint> p = s.path == Path::dp ? program(shaders::dp_vertex, shaders::dp_fragment, defines, "dp")
-                                          : program(shaders::dp_vertex, shaders::dp_fragment, with({"ANALYTIC"}), "dp");
-    if (!p) {
-      status = p.error();
-      break;
-    }
-    set_common_uniforms(p.value(), camera, s);
-    glProgramUniform1i(p.value(), glGetUniformLocation(p.value(), "u_map_count"), config_.normal_map_count);
-    glProgramUniform1f(p.value(), glGetUniformLocation(p.value(), "u_map_extent"), float(map_u_extent(config_.epsilon)));
-    glProgramUniform1i(p.value(), glGetUniformLocation(p.value(), "u_maps"), 0);
-    glBindTextureUnit(0, normal_maps_.id());
-    glUseProgram(p.value());
-    draw_chunks(dp_vao_.id(), false, camera, stats);
-    break;
-  }
+  case Path::dp_analytic: status = draw_dp(camera, s, defines, stats); break;
   case Path::square:
-  case Path::rect: {
-    Result<GLuint> p = program(shaders::splat_vertex, shaders::splat_fragment,
-                               with({s.path == Path::square ? "SPLAT_SQUARE" : "SPLAT_RECT"}), "splat");
-    if (!p) {
-      status = p.error();
-      break;
-    }
-    set_common_uniforms(p.value(), camera, s);
-    glProgramUniform3fv(p.value(), glGetUniformLocation(p.value(), "u_camera_right"), 1, glm::value_ptr(camera_right));
-    glProgramUniform3fv(p.value(), glGetUniformLocation(p.value(), "u_camera_up"), 1, glm::value_ptr(camera_up));
-    glProgramUniform1f(p.value(), glGetUniformLocation(p.value(), "u_depth_offset"), 0.0f);
-    glUseProgram(p.value());
-    draw_chunks(splat_vao_.id(), true, camera, stats);
-    break;
-  }
-  case Path::ellipse: {
-    // 1: visibility: depth of the discs pushed back along the view ray.
-    // 2: every disc within that offset of the front adds weight x colour.
-    // 3: the sums are normalised into the frame.
-    Result<GLuint> depth_pass = program(shaders::splat_vertex, shaders::splat_fragment,
-                                        {"SPLAT_ELLIPSE", "DEPTH_ONLY"}, "splat");
-    Result<GLuint> accumulate = program(shaders::splat_vertex, shaders::splat_fragment,
-                                        with({"SPLAT_ELLIPSE", "ACCUMULATE"}), "splat");
-    Result<GLuint> resolve = program(shaders::resolve_vertex, shaders::resolve_fragment, defines, "resolve");
-    if (!depth_pass || !accumulate || !resolve) {
-      status = !depth_pass ? depth_pass.error() : !accumulate ? accumulate.error() : resolve.error();
-      break;
-    }
-    for (GLuint p : {depth_pass.value(), accumulate.value()}) {
-      set_common_uniforms(p, camera, s);
-      glProgramUniform1i(p, glGetUniformLocation(p, "u_kernel"), 0);
-    }
-    glBindTextureUnit(0, splat_kernel_.id());
-    glProgramUniform1f(depth_pass.value(), glGetUniformLocation(depth_pass.value(), "u_depth_offset"),
-                       s.ellipse_depth_offset);
-    glProgramUniform1f(accumulate.value(), glGetUniformLocation(accumulate.value(), "u_depth_offset"), 0.0f);
-    glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
-    glUseProgram(depth_pass.value());
-    draw_chunks(splat_vao_.id(), true, camera, stats);
-    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
-
-    glNamedFramebufferDrawBuffers(accum_fbo_.id(), s.write_normals ? 2 : 1, both_buffers);
-    glBindFramebuffer(GL_FRAMEBUFFER, accum_fbo_.id());
-    glClearNamedFramebufferfv(accum_fbo_.id(), GL_COLOR, 0, zero);
-    if (s.write_normals) glClearNamedFramebufferfv(accum_fbo_.id(), GL_COLOR, 1, zero);
-    glDepthFunc(GL_LEQUAL);
-    glDepthMask(GL_FALSE);
-    glEnable(GL_BLEND);
-    glBlendFunc(GL_ONE, GL_ONE);
-    glUseProgram(accumulate.value());
-    FrameStats second_pass; // the same splats again: count them once
-    draw_chunks(splat_vao_.id(), true, camera, second_pass);
-    glDisable(GL_BLEND);
-
-    glBindFramebuffer(GL_FRAMEBUFFER, fbo_.id());
-    glDisable(GL_DEPTH_TEST);
-    glProgramUniform1i(resolve.value(), glGetUniformLocation(resolve.value(), "u_accum_color"), 1);
-    glProgramUniform1i(resolve.value(), glGetUniformLocation(resolve.value(), "u_accum_normal"), 2);
-    glBindTextureUnit(1, accum_color_.id());
-    glBindTextureUnit(2, accum_normals_.id());
-    glUseProgram(resolve.value());
-    glBindVertexArray(empty_vao_.id());
-    glDrawArrays(GL_TRIANGLES, 0, 3);
-    glDepthMask(GL_TRUE);
-    glEnable(GL_DEPTH_TEST);
-    break;
-  }
-  case Path::reference: {
-    Result<GLuint> p = program(shaders::reference_vertex, shaders::reference_fragment, defines, "reference");
-    if (!p) {
-      status = p.error();
-      break;
-    }
-    set_common_uniforms(p.value(), camera, s);
-    const glm::vec3 kd = glm::vec3(s.reference_diffuse.r, s.reference_diffuse.g, s.reference_diffuse.b) / 255.0f;
-    const glm::vec3 ks = glm::vec3(s.reference_specular.r, s.reference_specular.g, s.reference_specular.b) / 255.0f;
-    glProgramUniform3fv(p.value(), glGetUniformLocation(p.value(), "u_kd"), 1, glm::value_ptr(kd));
-    glProgramUniform3fv(p.value(), glGetUniformLocation(p.value(), "u_ks"), 1, glm::value_ptr(ks));
-    glUseProgram(p.value());
-    glBindVertexArray(reference_vao_.id());
-    glDrawElements(GL_TRIANGLES, GLsizei(reference_index_count_), GL_UNSIGNED_INT, nullptr);
-    stats.primitives_drawn = reference_index_count_ / 3;
-    break;
-  }
+  case Path::rect: status = draw_flat_splats(camera, s, defines, stats); break;
+  case Path::ellipse: status = draw_ellipses(camera, s, defines, stats); break;
+  case Path::reference: status = draw_reference(camera, s, defines, stats); break;
   }
   glEndQuery(GL_TIME_ELAPSED);
   glFinish();
@@ -606,6 +522,113 @@ Result<FrameStats> GlRenderer::draw(const Camera& camera, const FrameSettings& s
   stats.gpu_ms = double(elapsed_ns) * 1e-6;
   stats.cpu_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return stats;
+}
+
+std::vector<std::string> with_defines(std::vector<std::string> defines, std::initializer_list<const char*> extra) {
+  defines.insert(defines.end(), extra.begin(), extra.end());
+  return defines;
+}
+
+// dp and dp-analytic: tangent rectangles, ray-cast onto each DP's paraboloid,
+// normal-mapped (dp) or with the normal model per pixel (ANALYTIC).
+Status GlRenderer::draw_dp(const Camera& camera, const FrameSettings& s, const std::vector<std::string>& defines,
+                           FrameStats& stats) {
+  Result<GLuint> p = program(shaders::dp_vertex, shaders::dp_fragment,
+                             s.path == Path::dp ? defines : with_defines(defines, {"ANALYTIC"}), "dp");
+  if (!p) return p.error();
+  set_common_uniforms(p.value(), camera, s);
+  glProgramUniform1i(p.value(), glGetUniformLocation(p.value(), "u_map_count"), config_.normal_map_count);
+  glProgramUniform1f(p.value(), glGetUniformLocation(p.value(), "u_map_extent"), float(map_u_extent(config_.epsilon)));
+  glProgramUniform1i(p.value(), glGetUniformLocation(p.value(), "u_maps"), 0);
+  glBindTextureUnit(0, normal_maps_.id());
+  glUseProgram(p.value());
+  draw_chunks(dp_vao_.id(), false, camera, stats);
+  return {};
+}
+
+// square and rect: screen-aligned flat-shaded splats.
+Status GlRenderer::draw_flat_splats(const Camera& camera, const FrameSettings& s,
+                                    const std::vector<std::string>& defines, FrameStats& stats) {
+  Result<GLuint> p = program(shaders::splat_vertex, shaders::splat_fragment,
+                             with_defines(defines, {s.path == Path::square ? "SPLAT_SQUARE" : "SPLAT_RECT"}), "splat");
+  if (!p) return p.error();
+  const glm::dmat4 view = view_matrix(camera);
+  const glm::vec3 camera_right(view[0][0], view[1][0], view[2][0]), camera_up(view[0][1], view[1][1], view[2][1]);
+  set_common_uniforms(p.value(), camera, s);
+  glProgramUniform3fv(p.value(), glGetUniformLocation(p.value(), "u_camera_right"), 1, glm::value_ptr(camera_right));
+  glProgramUniform3fv(p.value(), glGetUniformLocation(p.value(), "u_camera_up"), 1, glm::value_ptr(camera_up));
+  glProgramUniform1f(p.value(), glGetUniformLocation(p.value(), "u_depth_offset"), 0.0f);
+  glUseProgram(p.value());
+  draw_chunks(splat_vao_.id(), true, camera, stats);
+  return {};
+}
+
+// ellipse, in three passes:
+// 1: visibility: depth of the discs pushed back along the view ray.
+// 2: every disc within that offset of the front adds weight x colour.
+// 3: the sums are normalised into the frame.
+Status GlRenderer::draw_ellipses(const Camera& camera, const FrameSettings& s, const std::vector<std::string>& defines,
+                                 FrameStats& stats) {
+  Result<GLuint> depth_pass = program(shaders::splat_vertex, shaders::splat_fragment,
+                                      {"SPLAT_ELLIPSE", "DEPTH_ONLY"}, "splat");
+  Result<GLuint> accumulate = program(shaders::splat_vertex, shaders::splat_fragment,
+                                      with_defines(defines, {"SPLAT_ELLIPSE", "ACCUMULATE"}), "splat");
+  Result<GLuint> resolve = program(shaders::resolve_vertex, shaders::resolve_fragment, defines, "resolve");
+  if (!depth_pass) return depth_pass.error();
+  if (!accumulate) return accumulate.error();
+  if (!resolve) return resolve.error();
+  for (GLuint p : {depth_pass.value(), accumulate.value()}) {
+    set_common_uniforms(p, camera, s);
+    glProgramUniform1i(p, glGetUniformLocation(p, "u_kernel"), 0);
+  }
+  glBindTextureUnit(0, splat_kernel_.id());
+  glProgramUniform1f(depth_pass.value(), glGetUniformLocation(depth_pass.value(), "u_depth_offset"),
+                     s.ellipse_depth_offset);
+  glProgramUniform1f(accumulate.value(), glGetUniformLocation(accumulate.value(), "u_depth_offset"), 0.0f);
+  glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+  glUseProgram(depth_pass.value());
+  draw_chunks(splat_vao_.id(), true, camera, stats);
+  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+
+  begin_target(accum_fbo_.id(), s.write_normals);
+  glDepthFunc(GL_LEQUAL);
+  glDepthMask(GL_FALSE);
+  glEnable(GL_BLEND);
+  glBlendFunc(GL_ONE, GL_ONE);
+  glUseProgram(accumulate.value());
+  FrameStats second_pass; // the same splats again: count them once
+  draw_chunks(splat_vao_.id(), true, camera, second_pass);
+  glDisable(GL_BLEND);
+
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo_.id());
+  glDisable(GL_DEPTH_TEST);
+  glProgramUniform1i(resolve.value(), glGetUniformLocation(resolve.value(), "u_accum_color"), 1);
+  glProgramUniform1i(resolve.value(), glGetUniformLocation(resolve.value(), "u_accum_normal"), 2);
+  glBindTextureUnit(1, accum_color_.id());
+  glBindTextureUnit(2, accum_normals_.id());
+  glUseProgram(resolve.value());
+  glBindVertexArray(empty_vao_.id());
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  glDepthMask(GL_TRUE);
+  glEnable(GL_DEPTH_TEST);
+  return {};
+}
+
+// reference: the model's exact surface, tessellated, analytic normals.
+Status GlRenderer::draw_reference(const Camera& camera, const FrameSettings& s,
+                                  const std::vector<std::string>& defines, FrameStats& stats) {
+  Result<GLuint> p = program(shaders::reference_vertex, shaders::reference_fragment, defines, "reference");
+  if (!p) return p.error();
+  set_common_uniforms(p.value(), camera, s);
+  const glm::vec3 kd = glm::vec3(s.reference_diffuse.r, s.reference_diffuse.g, s.reference_diffuse.b) / 255.0f;
+  const glm::vec3 ks = glm::vec3(s.reference_specular.r, s.reference_specular.g, s.reference_specular.b) / 255.0f;
+  glProgramUniform3fv(p.value(), glGetUniformLocation(p.value(), "u_kd"), 1, glm::value_ptr(kd));
+  glProgramUniform3fv(p.value(), glGetUniformLocation(p.value(), "u_ks"), 1, glm::value_ptr(ks));
+  glUseProgram(p.value());
+  glBindVertexArray(reference_vao_.id());
+  glDrawElements(GL_TRIANGLES, GLsizei(reference_index_count_), GL_UNSIGNED_INT, nullptr);
+  stats.primitives_drawn = reference_index_count_ / 3;
+  return {};
 }
 
 Image GlRenderer::read_color() const {
