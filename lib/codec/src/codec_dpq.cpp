@@ -1,6 +1,7 @@
 // The dpq codec (see codec_dpq.hpp for the format and its error bounds).
 // Built with -ffp-contract=off (lib/codec/CMakeLists.txt): the prediction code
 // below must round identically in encoder and decoder.
+#include "curvature_code.hpp"
 #include "point_order.hpp"
 #include "range_coder.hpp"
 
@@ -22,6 +23,9 @@ namespace dp {
 namespace {
 
 using glm::dvec3;
+using detail::curvature_code;
+using detail::curvature_from_code;
+using detail::k_max_curvature_code;
 
 constexpr std::size_t k_fixed_header_bytes = 4 + 4 + 4 + 12 + 24 + 2;
 constexpr std::int32_t k_max_residual = (1 << 30) - 1;
@@ -29,11 +33,6 @@ constexpr std::size_t k_max_palette = 65535;
 constexpr double k_sqrt3 = 1.7320508075688772;
 constexpr double k_pi = 3.14159265358979323846;
 
-// Curvature codes: |c| <= k_linear_codes is linear (c * floor / 64), above it
-// floor * ratio^(|c| - 64) with ratio = 65/64, exact in binary.
-constexpr std::int32_t k_linear_codes = 64;
-constexpr double k_curvature_ratio = 65.0 / 64.0;
-constexpr std::int32_t k_max_curvature_code = 1 << 16;
 // The finer frame grid of DPs flagged in s_rot_fine, in units of frame_step.
 constexpr double k_fine_frame_step = 0.25;
 
@@ -54,58 +53,6 @@ dvec3 rotate_between(const dvec3& a, const dvec3& b, const dvec3& x) {
 }
 
 dvec3 normalized(const dvec3& v) { return v / std::sqrt(glm::dot(v, v)); }
-
-// ratio^e = high[e / 256] * low[e % 256], both tables by repeated
-// multiplication (relative error below 1e-13, against the 1/128 bound): two
-// table reads per curvature instead of a power per decoded DP.
-struct CurvaturePowers {
-  std::array<double, 256> low, high;
-};
-
-const CurvaturePowers& curvature_powers() {
-  static const CurvaturePowers powers = [] {
-    CurvaturePowers p;
-    p.low[0] = p.high[0] = 1.0;
-    for (std::size_t j = 1; j < 256; ++j) p.low[j] = p.low[j - 1] * k_curvature_ratio;
-    const double step = p.low[255] * k_curvature_ratio;
-    for (std::size_t j = 1; j < 256; ++j) p.high[j] = p.high[j - 1] * step; // inf past the double range
-    return p;
-  }();
-  return powers;
-}
-
-double curvature_from_code(std::int32_t code, double floor) {
-  static_assert(k_max_curvature_code - k_linear_codes < 256 * 256);
-  const std::int32_t mag = code < 0 ? -code : code;
-  double k;
-  if (mag <= k_linear_codes) {
-    k = double(mag) * floor / double(k_linear_codes);
-  } else {
-    const CurvaturePowers& p = curvature_powers();
-    const std::size_t e = std::size_t(mag - k_linear_codes);
-    k = floor * (p.high[e >> 8] * p.low[e & 255]);
-  }
-  return code < 0 ? -k : k;
-}
-
-// The code whose decoded value is nearest to k (encoder only).
-std::int32_t curvature_code(double k, double floor) {
-  const double mag = std::fabs(k);
-  std::int32_t guess;
-  if (mag <= floor) {
-    guess = std::int32_t(std::lround(mag / floor * k_linear_codes));
-  } else {
-    const double e = std::log(mag / floor) / std::log(k_curvature_ratio);
-    guess = k_linear_codes + std::int32_t(std::min(e, double(k_max_curvature_code)));
-  }
-  std::int32_t best = 0;
-  double best_err = std::numeric_limits<double>::infinity();
-  for (std::int32_t c = std::max(0, guess - 2); c <= std::min(k_max_curvature_code, guess + 2); ++c) {
-    const double err = std::fabs(float(curvature_from_code(c, floor)) - mag);
-    if (err < best_err) best_err = err, best = c;
-  }
-  return k < 0 ? -best : best;
-}
 
 // A decoded DP as the predictor sees it: the output floats, widened.
 struct Frame {

@@ -3,6 +3,8 @@
 #include <dp/codec_draco.hpp>
 #include <dp/compare.hpp>
 
+#include "curvature_code.hpp"
+
 #include <draco/compression/decode.h>
 #include <draco/compression/expert_encode.h>
 #include <draco/point_cloud/point_cloud.h>
@@ -19,18 +21,8 @@ namespace {
 
 constexpr std::uint8_t k_draco_format = 1;
 
-// The signed-log curvature code of dpq, as a continuous value: linear below
-// the floor (64 units per floor), logarithmic above it (ratio 65/64 per unit).
-double log_curvature(double k, double floor) {
-  const double m = std::fabs(k);
-  const double c = m <= floor ? 64.0 * m / floor : 64.0 + std::log(m / floor) / std::log(65.0 / 64.0);
-  return k < 0 ? -c : c;
-}
-double curvature_of_log(double c, double floor) {
-  const double m = std::fabs(c);
-  const double k = m <= 64.0 ? m * floor / 64.0 : floor * std::exp((m - 64.0) * std::log(65.0 / 64.0));
-  return c < 0 ? -k : k;
-}
+using detail::curvature_of_log;
+using detail::log_curvature;
 
 int bits_for(double range, double max_error) { // uniform quantizer: step = range / (2^b - 1), error step / 2
   if (!(range > 0)) return 1;
@@ -120,7 +112,7 @@ Status encode_draco(std::span<const DifferentialPoint> dps, const BaselineBounds
   Bits bits{bits_for(double(std::max({e.x, e.y, e.z})), bounds.max_position_error / std::sqrt(3.0)),
             std::clamp(int(std::ceil(std::log2(2.0 / (frame_rad / std::sqrt(2.0))))), 2, 30),
             bits_for(2.0, frame_rad / std::sqrt(2.0) / std::sqrt(3.0)),
-            bits_for(double(khi - klo), 0.5 * std::log1p(bounds.max_curvature_relative) / std::log(65.0 / 64.0))};
+            bits_for(double(khi - klo), 0.5 * std::log1p(bounds.max_curvature_relative) / std::log(detail::k_curvature_ratio))};
   std::vector<DifferentialPoint> decoded(dps.size());
   for (;;) {
     std::vector<std::uint8_t> payload;
