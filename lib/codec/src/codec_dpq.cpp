@@ -325,6 +325,94 @@ struct Residuals {
   std::vector<std::int32_t> cu, cv; // the decoded curvature codes
 };
 
+// One DP's quantization against its prediction p: each writes residual i of
+// its streams and the decoded value a reader will rebuild into `out`.
+struct Quantizer {
+  const DpqParams& params;
+  double max_angle; // radians
+  Residuals& res;
+
+  // Position, in the predecessor's frame; returns the decoded tangent step (x, y).
+  Status position(const DifferentialPoint& t, const Prediction& p, std::size_t i, std::uint32_t id,
+                  DifferentialPoint& out, double& x, double& y) const {
+    const double ps = params.position_step;
+    const bool first = i == 0;
+    const dvec3 offset = to_d(t.position) - p.origin;
+    const double rx = first ? 0.0 : std::round((glm::dot(offset, p.frame.u) - p.step_x) / ps);
+    const double ry = first ? 0.0 : std::round((glm::dot(offset, p.frame.v) - p.step_y) / ps);
+    x = p.step_x + ps * rx, y = p.step_y + ps * ry;
+    const double zp = predicted_height(p, x, y);
+    const double rz = first ? 0.0 : std::round((glm::dot(offset, p.frame.n) - zp) / ps);
+    if (!residual_fits(rx) || !residual_fits(ry) || !residual_fits(rz))
+      return make_error(ErrorCode::out_of_range,
+                        "DP " + std::to_string(id) + " is too far from its predecessor for the position step");
+    res.s[s_pos_x][i] = std::int32_t(rx), res.s[s_pos_y][i] = std::int32_t(ry), res.s[s_pos_z][i] = std::int32_t(rz);
+    const double z = zp + ps * rz;
+    out.position = first ? t.position : glm::vec3(p.origin + p.frame.u * x + p.frame.v * y + p.frame.n * z);
+    return {};
+  }
+
+  // Frame: the rotation from the predicted one (tilted along the decoded step
+  // (x, y), turned by the closest quarter turns).
+  void frame(const DifferentialPoint& t, const Prediction& p, std::size_t i, double x, double y,
+             DifferentialPoint& out) const {
+    const Frame truth = frame_of(t);
+    const Frame straight = i == 0 ? first_frame(t.normal, t.dir_u) : tilted_frame(p.frame, p.k_u, p.k_v, x, y);
+    const std::int32_t turns = closest_turn(straight, truth); // leaves the smallest rotation
+    const Frame pf = quarter_turns(straight, turns);
+    res.s[s_rot_turn][i] = turns;
+    std::int32_t fine = 0;
+    double step = params.frame_step;
+    const RotationCode code = rotation_within_bound(t, pf, truth, fine, step);
+    Frame f;
+    apply_rotation(pf, code, step, f);
+    res.s[s_rot_fine][i] = fine;
+    res.s[s_rot_index][i] = code.index;
+    res.s[s_rot_a][i] = code.c[0], res.s[s_rot_b][i] = code.c[1], res.s[s_rot_c][i] = code.c[2];
+    store_frame(f, out);
+  }
+
+  // The error is judged on the stored floats, as a reader sees them. A large
+  // residual rotation can miss the bound on the coarse grid (its largest
+  // component, rebuilt from the others, amplifies their rounding by up to 2);
+  // such rare DPs are coded on a 4x finer grid (fine = 1), the code nudged
+  // to its best neighbour if rounding still pushes it past the bound.
+  RotationCode rotation_within_bound(const DifferentialPoint& t, const Frame& pf, const Frame& truth,
+                                     std::int32_t& fine, double& step) const {
+    const auto angle_of = [&](const RotationCode& c, double st) {
+      Frame g;
+      if (!apply_rotation(pf, c, st, g)) return std::numeric_limits<double>::infinity();
+      DifferentialPoint probe = t;
+      store_frame(g, probe);
+      return frame_angle_radians(probe, t);
+    };
+    RotationCode code = rotation_code(pf, truth, step);
+    if (angle_of(code, step) <= max_angle) return code;
+    fine = 1, step = params.frame_step * k_fine_frame_step;
+    code = rotation_code(pf, truth, step);
+    RotationCode best = code;
+    double best_angle = angle_of(code, step);
+    for (int d = 0; d < 27 && best_angle > max_angle; ++d) {
+      RotationCode c = code;
+      c.c[0] += d % 3 - 1, c.c[1] += d / 3 % 3 - 1, c.c[2] += d / 9 - 1;
+      const double a = angle_of(c, step);
+      if (a < best_angle) best_angle = a, best = c;
+    }
+    return best;
+  }
+
+  // Curvatures: codes predicted by the prediction's codes, |k_v| <= |k_u| kept.
+  void curvatures(const DifferentialPoint& t, const Prediction& p, std::size_t i, DifferentialPoint& out) const {
+    std::int32_t cu = curvature_code(double(t.k_u), params.curvature_floor);
+    std::int32_t cv = curvature_code(double(t.k_v), params.curvature_floor);
+    if (std::abs(cv) > std::abs(cu)) cv = cv < 0 ? -std::abs(cu) : std::abs(cu);
+    res.s[s_k_u][i] = cu - p.cu, res.s[s_k_v][i] = cv - p.cv;
+    res.cu[i] = cu, res.cv[i] = cv;
+    out.k_u = float(curvature_from_code(cu, params.curvature_floor));
+    out.k_v = float(curvature_from_code(cv, params.curvature_floor));
+  }
+};
+
 // Encodes dps in the given order into residual streams; `decoded` receives
 // what the decoder will reconstruct.
 Status predict_and_quantize(std::span<const DifferentialPoint> dps, std::span<const std::uint32_t> order,
@@ -336,81 +424,18 @@ Status predict_and_quantize(std::span<const DifferentialPoint> dps, std::span<co
   res.cu.assign(n, 0), res.cv.assign(n, 0);
   decoded.assign(n, DifferentialPoint{});
   const Decoded d{decoded, res.cu, res.cv, stride, predictor, n ? to_d(dps[order[0]].position) : dvec3(0.0)};
-  const double ps = params.position_step, fs = params.frame_step;
-  const double max_angle = dpq_max_frame_error_degrees(params) * k_pi / 180.0;
+  const Quantizer q{params, dpq_max_frame_error_degrees(params) * k_pi / 180.0, res};
   for (std::size_t i = 0; i < n; ++i) {
     const DifferentialPoint& t = dps[order[i]];
     DifferentialPoint& out = decoded[i];
     const Prediction p = predict(d, i);
-    const bool first = i == 0;
-
-    // Position, in the predecessor's frame.
-    const dvec3 offset = to_d(t.position) - p.origin;
-    const double rx = first ? 0.0 : std::round((glm::dot(offset, p.frame.u) - p.step_x) / ps);
-    const double ry = first ? 0.0 : std::round((glm::dot(offset, p.frame.v) - p.step_y) / ps);
-    const double x = p.step_x + ps * rx, y = p.step_y + ps * ry;
-    const double zp = predicted_height(p, x, y);
-    const double rz = first ? 0.0 : std::round((glm::dot(offset, p.frame.n) - zp) / ps);
-    if (!residual_fits(rx) || !residual_fits(ry) || !residual_fits(rz))
-      return make_error(ErrorCode::out_of_range, "DP " + std::to_string(order[i]) +
-                                                     " is too far from its predecessor for the position step");
-    res.s[s_pos_x][i] = std::int32_t(rx), res.s[s_pos_y][i] = std::int32_t(ry), res.s[s_pos_z][i] = std::int32_t(rz);
-    const double z = zp + ps * rz;
-    out.position = first ? t.position : glm::vec3(p.origin + p.frame.u * x + p.frame.v * y + p.frame.n * z);
-
-    // Frame: the rotation from the predicted one; nudge the code if rounding
-    // of a large rotation pushed it past the bound.
-    const Frame truth = frame_of(t);
-    const Frame straight = first ? first_frame(t.normal, t.dir_u) : tilted_frame(p.frame, p.k_u, p.k_v, x, y);
-    const std::int32_t turns = closest_turn(straight, truth); // leaves the smallest rotation
-    const Frame pf = quarter_turns(straight, turns);
-    res.s[s_rot_turn][i] = turns;
-    // The error is judged on the stored floats, as a reader sees them. A
-    // large residual rotation can miss the bound on the coarse grid (its
-    // largest component, rebuilt from the others, amplifies their rounding by
-    // up to 2); such rare DPs are coded on a 4x finer grid.
-    const auto angle_of = [&](const RotationCode& c, double step) {
-      Frame g;
-      if (!apply_rotation(pf, c, step, g)) return std::numeric_limits<double>::infinity();
-      DifferentialPoint probe = t;
-      store_frame(g, probe);
-      return frame_angle_radians(probe, t);
-    };
-    std::int32_t fine = 0;
-    double step = fs;
-    RotationCode code = rotation_code(pf, truth, step);
-    if (angle_of(code, step) > max_angle) {
-      fine = 1, step = fs * k_fine_frame_step;
-      code = rotation_code(pf, truth, step);
-      RotationCode best = code;
-      double best_angle = angle_of(code, step);
-      for (int d = 0; d < 27 && best_angle > max_angle; ++d) {
-        RotationCode c = code;
-        c.c[0] += d % 3 - 1, c.c[1] += d / 3 % 3 - 1, c.c[2] += d / 9 - 1;
-        const double a = angle_of(c, step);
-        if (a < best_angle) best_angle = a, best = c;
-      }
-      code = best;
-    }
-    Frame f;
-    apply_rotation(pf, code, step, f);
-    res.s[s_rot_fine][i] = fine;
-    res.s[s_rot_index][i] = code.index;
-    res.s[s_rot_a][i] = code.c[0], res.s[s_rot_b][i] = code.c[1], res.s[s_rot_c][i] = code.c[2];
-    store_frame(f, out);
-
-    // Curvatures.
-    std::int32_t cu = curvature_code(double(t.k_u), params.curvature_floor);
-    std::int32_t cv = curvature_code(double(t.k_v), params.curvature_floor);
-    if (std::abs(cv) > std::abs(cu)) cv = cv < 0 ? -std::abs(cu) : std::abs(cu);
-    res.s[s_k_u][i] = cu - p.cu, res.s[s_k_v][i] = cv - p.cv;
-    res.cu[i] = cu, res.cv[i] = cv;
-    out.k_u = float(curvature_from_code(cu, params.curvature_floor));
-    out.k_v = float(curvature_from_code(cv, params.curvature_floor));
-
-    // Colour.
+    double x = 0.0, y = 0.0;
+    if (Status s = q.position(t, p, i, order[i], out, x, y); !s) return s;
+    q.frame(t, p, i, x, y, out);
+    q.curvatures(t, p, i, out);
+    // Colour: the palette index, against the predecessor's.
     const std::uint32_t idx = palette_index[order[i]];
-    const std::uint32_t prev_idx = first ? 0 : palette_index[order[i - 1]];
+    const std::uint32_t prev_idx = i == 0 ? 0 : palette_index[order[i - 1]];
     res.s[s_colour][i] = std::int32_t(idx) - std::int32_t(prev_idx);
     out.diffuse = t.diffuse;
     out.specular = t.specular;
@@ -539,19 +564,38 @@ Status encode_dpq(std::span<const DifferentialPoint> dps, const DpqParams& param
   return {};
 }
 
-Status decode_dpq(std::span<const std::uint8_t> payload, const DpqParams& params, double epsilon, double delta,
-                  std::span<DifferentialPoint> out) {
-  if (Status s = validate_dpq_params(params); !s) return s;
-  ByteReader r(payload);
-  std::uint8_t format = 0, order = 0, entropy = 0, predictor = 0;
+namespace {
+
+// A payload's fixed header, palette and residual bytes, validated.
+struct DpqPayload {
+  std::uint8_t predictor = 0;
   std::uint32_t count = 0, stride = 0;
-  glm::vec3 origin, first_normal, first_u;
+  glm::vec3 origin{0.0f}, first_normal{0.0f}, first_u{0.0f};
   std::uint16_t palette_count = 0;
-  r.get(format), r.get(order), r.get(entropy), r.get(predictor), r.get(count), r.get(stride);
-  for (int k = 0; k < 3; ++k) r.get(origin[k]);
-  for (int k = 0; k < 3; ++k) r.get(first_normal[k]);
-  for (int k = 0; k < 3; ++k) r.get(first_u[k]);
-  r.get(palette_count);
+  std::span<const std::uint8_t> palette_bytes, body;
+};
+
+Status check_first_dp(const DpqPayload& h) {
+  for (const glm::vec3& v : {h.origin, h.first_normal, h.first_u})
+    if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z))
+      return make_error(ErrorCode::non_finite, "dpq first DP is not finite");
+  if (h.count > 0) { // a frame needs a unit normal and a dir_u off it
+    const dvec3 n = to_d(h.first_normal), u = to_d(h.first_u);
+    if (std::fabs(glm::dot(n, n) - 1.0) > 1e-3 || glm::length(glm::cross(n, u)) < 0.5)
+      return make_error(ErrorCode::corrupt, "dpq first DP has no valid frame");
+  }
+  return {};
+}
+
+// Reads and checks everything before the residual streams; expected_count is the chunk table's.
+Status read_dpq_payload(std::span<const std::uint8_t> payload, std::size_t expected_count, DpqPayload& h) {
+  ByteReader r(payload);
+  std::uint8_t format = 0, order = 0, entropy = 0;
+  r.get(format), r.get(order), r.get(entropy), r.get(h.predictor), r.get(h.count), r.get(h.stride);
+  for (int k = 0; k < 3; ++k) r.get(h.origin[k]);
+  for (int k = 0; k < 3; ++k) r.get(h.first_normal[k]);
+  for (int k = 0; k < 3; ++k) r.get(h.first_u[k]);
+  r.get(h.palette_count);
   if (r.failed())
     return make_error(ErrorCode::truncated, "dpq payload of " + std::to_string(payload.size()) +
                                                 " bytes is shorter than its " + std::to_string(k_fixed_header_bytes) +
@@ -559,90 +603,87 @@ Status decode_dpq(std::span<const std::uint8_t> payload, const DpqParams& params
   if (format != k_dpq_format)
     return make_error(ErrorCode::unsupported_version, "dpq payload format " + std::to_string(format) +
                                                           ", this build reads " + std::to_string(k_dpq_format));
-  if (order > std::uint8_t(DpqOrder::chain) || entropy != 0 || (predictor & ~k_predictor_mask) != 0)
+  if (order > std::uint8_t(DpqOrder::chain) || entropy != 0 || (h.predictor & ~k_predictor_mask) != 0)
     return make_error(ErrorCode::corrupt, "dpq payload header has unknown order / entropy / predictor values");
-  if (count != out.size())
-    return make_error(ErrorCode::corrupt, "dpq payload holds " + std::to_string(count) + " DPs, the chunk table says " +
-                                              std::to_string(out.size()));
+  if (h.count != expected_count)
+    return make_error(ErrorCode::corrupt, "dpq payload holds " + std::to_string(h.count) +
+                                              " DPs, the chunk table says " + std::to_string(expected_count));
   // A row needs two DPs and a row above it; predictors only exist for rows.
-  if ((stride != 0 && (stride < 2 || stride >= count)) || (stride == 0 && predictor != 0))
-    return make_error(ErrorCode::corrupt, "dpq row stride " + std::to_string(stride) + " (predictor " +
-                                              std::to_string(predictor) + ") for " + std::to_string(count) + " DPs");
-  for (const glm::vec3& v : {origin, first_normal, first_u})
-    if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z))
-      return make_error(ErrorCode::non_finite, "dpq first DP is not finite");
-  if (count > 0) { // a frame needs a unit normal and a dir_u off it
-    const dvec3 n = to_d(first_normal), u = to_d(first_u);
-    if (std::fabs(glm::dot(n, n) - 1.0) > 1e-3 || glm::length(glm::cross(n, u)) < 0.5)
-      return make_error(ErrorCode::corrupt, "dpq first DP has no valid frame");
-  }
-  if ((count == 0) != (palette_count == 0) || palette_count > count)
-    return make_error(ErrorCode::corrupt, "dpq palette of " + std::to_string(palette_count) + " colours for " +
-                                              std::to_string(count) + " DPs");
-  std::span<const std::uint8_t> palette_bytes;
-  if (!r.get_bytes(std::size_t(palette_count) * 6, palette_bytes))
+  if ((h.stride != 0 && (h.stride < 2 || h.stride >= h.count)) || (h.stride == 0 && h.predictor != 0))
+    return make_error(ErrorCode::corrupt, "dpq row stride " + std::to_string(h.stride) + " (predictor " +
+                                              std::to_string(h.predictor) + ") for " + std::to_string(h.count) +
+                                              " DPs");
+  if (Status s = check_first_dp(h); !s) return s;
+  if ((h.count == 0) != (h.palette_count == 0) || h.palette_count > h.count)
+    return make_error(ErrorCode::corrupt, "dpq palette of " + std::to_string(h.palette_count) + " colours for " +
+                                              std::to_string(h.count) + " DPs");
+  if (!r.get_bytes(std::size_t(h.palette_count) * 6, h.palette_bytes))
     return make_error(ErrorCode::truncated, "dpq palette runs past the end of the payload");
-  std::span<const std::uint8_t> body;
-  r.get_bytes(r.remaining(), body);
-  if (count == 0) {
-    if (!body.empty()) return make_error(ErrorCode::corrupt, "dpq payload of an empty chunk has trailing bytes");
-    return {};
-  }
+  r.get_bytes(r.remaining(), h.body);
+  if (h.count == 0 && !h.body.empty())
+    return make_error(ErrorCode::corrupt, "dpq payload of an empty chunk has trailing bytes");
+  return {};
+}
 
-  // Entropy stage: every stream holds exactly `count` values.
-  const bool with_colour = palette_count > 1;
-  Residuals res;
-  detail::RangeDecoder rc(body);
+// Entropy stage: every stream holds exactly h.count values, and they use the whole body.
+Status decode_residuals(const DpqPayload& h, Residuals& res) {
+  const bool with_colour = h.palette_count > 1;
+  detail::RangeDecoder rc(h.body);
   for (int s = 0; s < k_stream_count; ++s) {
     if (s == s_colour && !with_colour) {
-      res.s[s].assign(count, 0);
+      res.s[s].assign(h.count, 0);
       continue;
     }
-    res.s[s].resize(count);
+    res.s[s].resize(h.count);
     detail::IntModel model;
-    for (std::uint32_t i = 0; i < count; ++i) {
-      if (!detail::decode_int(rc, model, residual_context(res.s[s], i, stride), res.s[s][i]) || rc.overrun())
+    for (std::uint32_t i = 0; i < h.count; ++i) {
+      if (!detail::decode_int(rc, model, residual_context(res.s[s], i, h.stride), res.s[s][i]) || rc.overrun())
         return make_error(rc.overrun() ? ErrorCode::truncated : ErrorCode::corrupt,
                           "dpq residual stream " + std::to_string(s) + " ends early or is malformed at DP " +
                               std::to_string(i));
     }
   }
-  if (rc.consumed() != body.size())
+  if (rc.consumed() != h.body.size())
     return make_error(ErrorCode::corrupt, "dpq residuals end after " + std::to_string(rc.consumed()) + " of " +
-                                              std::to_string(body.size()) + " bytes");
+                                              std::to_string(h.body.size()) + " bytes");
+  return {};
+}
 
-  // Prediction stage, straight into the output.
-  const double ps = params.position_step, fs = params.frame_step;
-  res.cu.assign(count, 0), res.cv.assign(count, 0);
-  const Decoded d{out, res.cu, res.cv, stride, predictor, to_d(origin)};
-  std::int32_t colour = 0;
-  for (std::uint32_t i = 0; i < count; ++i) {
+// Prediction stage: DP i from its prediction and residuals, straight into dp.
+// The reverse of Quantizer, value for value.
+struct Reconstructor {
+  const DpqPayload& h;
+  const DpqParams& params;
+  double epsilon, delta;
+  Residuals& res;
+
+  Status dp_at(std::uint32_t i, const Prediction& p, std::int32_t& colour, DifferentialPoint& dp) const {
     const auto fail = [&](const std::string& what) {
       return Status(make_error(ErrorCode::corrupt, "dpq DP " + std::to_string(i) + ": " + what));
     };
     const bool first = i == 0;
-    const Prediction p = predict(d, i);
-    DifferentialPoint& dp = out[i];
+    const double ps = params.position_step;
     dp = DifferentialPoint{};
     const std::int32_t rx = res.s[s_pos_x][i], ry = res.s[s_pos_y][i], rz = res.s[s_pos_z][i];
     const double x = p.step_x + ps * double(rx), y = p.step_y + ps * double(ry);
     if (first) {
       if (rx != 0 || ry != 0 || rz != 0) return fail("the first DP has a position residual");
-      dp.position = origin;
+      dp.position = h.origin;
     } else {
       const double z = predicted_height(p, x, y) + ps * double(rz);
       dp.position = glm::vec3(p.origin + p.frame.u * x + p.frame.v * y + p.frame.n * z);
     }
     if (!std::isfinite(dp.position.x) || !std::isfinite(dp.position.y) || !std::isfinite(dp.position.z))
       return fail("position is not finite");
+
     const RotationCode code{res.s[s_rot_index][i], {res.s[s_rot_a][i], res.s[s_rot_b][i], res.s[s_rot_c][i]}};
     const std::int32_t turns = res.s[s_rot_turn][i], fine = res.s[s_rot_fine][i];
     if (turns < 0 || turns > 3) return fail("invalid quarter-turn count");
     if (fine != 0 && fine != 1) return fail("invalid frame precision flag");
     Frame f;
-    const Frame straight = first ? first_frame(first_normal, first_u) : tilted_frame(p.frame, p.k_u, p.k_v, x, y);
-    if (!apply_rotation(quarter_turns(straight, turns), code, fine ? fs * k_fine_frame_step : fs, f))
-      return fail("invalid rotation code");
+    const Frame straight = first ? first_frame(h.first_normal, h.first_u) : tilted_frame(p.frame, p.k_u, p.k_v, x, y);
+    const double step = fine ? params.frame_step * k_fine_frame_step : params.frame_step;
+    if (!apply_rotation(quarter_turns(straight, turns), code, step, f)) return fail("invalid rotation code");
     store_frame(f, dp);
 
     const std::int64_t cu_next = std::int64_t(p.cu) + res.s[s_k_u][i], cv_next = std::int64_t(p.cv) + res.s[s_k_v][i];
@@ -657,12 +698,31 @@ Status decode_dpq(std::span<const std::uint8_t> payload, const DpqParams& params
     dp.lambda_v = half_width(dp.k_v, epsilon, delta);
 
     const std::int64_t colour_next = std::int64_t(colour) + res.s[s_colour][i];
-    if (colour_next < 0 || colour_next >= palette_count) return fail("palette index out of range");
+    if (colour_next < 0 || colour_next >= h.palette_count) return fail("palette index out of range");
     colour = std::int32_t(colour_next);
-    const std::uint8_t* c = palette_bytes.data() + std::size_t(colour) * 6;
+    const std::uint8_t* c = h.palette_bytes.data() + std::size_t(colour) * 6;
     dp.diffuse = Rgb8{c[0], c[1], c[2]};
     dp.specular = Rgb8{c[3], c[4], c[5]};
+    return {};
   }
+};
+
+} // namespace
+
+Status decode_dpq(std::span<const std::uint8_t> payload, const DpqParams& params, double epsilon, double delta,
+                  std::span<DifferentialPoint> out) {
+  if (Status s = validate_dpq_params(params); !s) return s;
+  DpqPayload h;
+  if (Status s = read_dpq_payload(payload, out.size(), h); !s) return s;
+  if (h.count == 0) return {};
+  Residuals res;
+  if (Status s = decode_residuals(h, res); !s) return s;
+  res.cu.assign(h.count, 0), res.cv.assign(h.count, 0);
+  const Decoded d{out, res.cu, res.cv, h.stride, h.predictor, to_d(h.origin)};
+  const Reconstructor rebuild{h, params, epsilon, delta, res};
+  std::int32_t colour = 0;
+  for (std::uint32_t i = 0; i < h.count; ++i)
+    if (Status s = rebuild.dp_at(i, predict(d, i), colour, out[i]); !s) return s;
   return {};
 }
 
