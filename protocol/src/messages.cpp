@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <optional>
+#include <type_traits>
 
 namespace dp::protocol {
 namespace {
@@ -163,17 +164,14 @@ void encode_payload(const ModelInfo& m, PayloadWriter& w) {
   w.put(h.dpq.frame_step);
   w.put(h.dpq.curvature_floor);
   w.put(std::uint32_t(m.chunks.size()));
-  for (const ChunkInfo& c : m.chunks) {
-    w.put(c.chunk_id);
-    w.put(c.patch_id);
-    w.put(c.dp_count);
-    w.put_vec3(c.bounds_min);
-    w.put_vec3(c.bounds_max);
-    w.put_vec3(c.cone_axis);
-    w.put(c.cone_cos);
-    w.put(c.payload_bytes);
-    w.put(c.checksum);
-  }
+  for (const ChunkInfo& c : m.chunks)
+    for_each_chunk_field(
+        [&](const char*, bool file_only, const auto& field) {
+          if (file_only) return;
+          if constexpr (std::is_same_v<std::decay_t<decltype(field)>, glm::vec3>) w.put_vec3(field);
+          else w.put(field);
+        },
+        c);
 }
 void encode_payload(const View& m, PayloadWriter& w) {
   w.put(m.sequence);
@@ -277,18 +275,18 @@ Result<Message> decode_model_info(PayloadReader& r) {
   m.chunks.resize(n);
   std::uint64_t dp_total = 0;
   for (ChunkInfo& c : m.chunks) {
-    r.get(c.chunk_id, "chunk_id");
-    r.get(c.patch_id, "patch_id");
-    r.get(c.dp_count, "dp_count");
-    r.get_vec3(c.bounds_min, "bounds_min");
-    r.get_vec3(c.bounds_max, "bounds_max");
+    for_each_chunk_field(
+        [&](const char* name, bool file_only, auto& field) {
+          using T = std::decay_t<decltype(field)>;
+          if (file_only) return;
+          if constexpr (std::is_same_v<T, glm::vec3>) r.get_vec3(field, name);
+          else if constexpr (std::is_floating_point_v<T>) r.get_finite(field, name);
+          else r.get(field, name);
+        },
+        c);
     r.check(c.dp_count == 0 || glm::all(glm::lessThanEqual(c.bounds_min, c.bounds_max)), "bounds",
             "min exceeds max");
-    r.get_vec3(c.cone_axis, "cone_axis");
-    r.get_finite(c.cone_cos, "cone_cos");
     r.check(c.cone_cos >= -1.0f && c.cone_cos <= 1.0f, "cone_cos", "is outside [-1, 1]");
-    r.get(c.payload_bytes, "payload_bytes");
-    r.get(c.checksum, "checksum");
     dp_total += c.dp_count;
   }
   h.chunk_count = n;
@@ -379,10 +377,12 @@ Result<Message> decode_view_done(PayloadReader& r) {
 
 bool operator==(const ModelInfo& a, const ModelInfo& b) {
   const StoreHeader &x = a.header, &y = b.header;
+  // Every field the wire carries (payload_offset and flags are the file's).
   auto same_chunk = [](const ChunkInfo& p, const ChunkInfo& q) {
-    return p.chunk_id == q.chunk_id && p.patch_id == q.patch_id && p.dp_count == q.dp_count &&
-           p.bounds_min == q.bounds_min && p.bounds_max == q.bounds_max && p.cone_axis == q.cone_axis &&
-           p.cone_cos == q.cone_cos && p.payload_bytes == q.payload_bytes && p.checksum == q.checksum;
+    bool same = true;
+    for_each_chunk_field([&](const char*, bool file_only, const auto& a, const auto& b) { same &= file_only || a == b; },
+                         p, q);
+    return same;
   };
   return x.model_name == y.model_name && x.version_major == y.version_major && x.version_minor == y.version_minor &&
          x.codec == y.codec && x.chunk_count == y.chunk_count && x.dp_count == y.dp_count &&

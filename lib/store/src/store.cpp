@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <string>
+#include <type_traits>
 
 #include <fcntl.h>
 #include <sys/mman.h>
@@ -15,6 +16,26 @@
 #include <unistd.h>
 
 namespace dp {
+namespace {
+
+// A table entry's field, a vec3 as three floats.
+template <class T>
+void put_field(ByteWriter& w, const T& v) {
+  if constexpr (std::is_same_v<T, glm::vec3>)
+    for (int k = 0; k < 3; ++k) w.put(v[k]);
+  else
+    w.put(v);
+}
+template <class T>
+void get_field(ByteReader& r, T& v) {
+  if constexpr (std::is_same_v<T, glm::vec3>)
+    for (int k = 0; k < 3; ++k) r.get(v[k]);
+  else
+    r.get(v);
+}
+
+} // namespace
+
 namespace {
 
 constexpr char k_magic[8] = {'D', 'P', 'S', 'T', 'O', 'R', 'E', '\0'};
@@ -90,19 +111,13 @@ Result<std::vector<std::uint8_t>> serialize_store(const StoreContents& contents)
   ByteWriter tw(table);
   std::uint64_t offset = table_offset + table_bytes;
   for (std::size_t i = 0; i < contents.chunks.size(); ++i) {
-    const ChunkInfo& c = contents.chunks[i];
     const std::vector<std::uint8_t>& payload = contents.payloads[i];
-    tw.put(c.chunk_id);
-    tw.put(c.patch_id);
-    tw.put(c.dp_count);
-    tw.put(std::uint32_t(0)); // flags
-    for (int k = 0; k < 3; ++k) tw.put(c.bounds_min[k]);
-    for (int k = 0; k < 3; ++k) tw.put(c.bounds_max[k]);
-    for (int k = 0; k < 3; ++k) tw.put(c.cone_axis[k]);
-    tw.put(c.cone_cos);
-    tw.put(offset);
-    tw.put(std::uint64_t(payload.size()));
-    tw.put(checksum64(payload));
+    ChunkInfo c = contents.chunks[i];
+    c.flags = 0;
+    c.payload_offset = offset;
+    c.payload_bytes = payload.size();
+    c.checksum = checksum64(payload);
+    for_each_chunk_field([&](const char*, bool, const auto& field) { put_field(tw, field); }, c);
     tw.put_zeros(16);
     offset += payload.size();
   }
@@ -272,18 +287,7 @@ Result<StoreView> StoreView::parse(std::span<const std::uint8_t> bytes, std::str
   std::uint64_t expect_offset = table_offset + table_bytes;
   for (std::uint32_t i = 0; i < chunk_count; ++i) {
     ChunkInfo& c = view.chunks_[i];
-    std::uint32_t flags = 0;
-    t.get(c.chunk_id);
-    t.get(c.patch_id);
-    t.get(c.dp_count);
-    t.get(flags);
-    for (int k = 0; k < 3; ++k) t.get(c.bounds_min[k]);
-    for (int k = 0; k < 3; ++k) t.get(c.bounds_max[k]);
-    for (int k = 0; k < 3; ++k) t.get(c.cone_axis[k]);
-    t.get(c.cone_cos);
-    t.get(c.payload_offset);
-    t.get(c.payload_bytes);
-    t.get(c.checksum);
+    for_each_chunk_field([&](const char*, bool, auto& field) { get_field(t, field); }, c);
     t.skip(16);
     const std::string name = "chunk " + std::to_string(i);
     if (c.payload_offset != expect_offset)

@@ -80,6 +80,7 @@ struct ChunkInfo {
   std::uint32_t chunk_id = 0;
   std::uint32_t patch_id = 0;
   std::uint32_t dp_count = 0;
+  std::uint32_t flags = 0; // the table entry's flags word: none defined yet, written 0
   glm::vec3 bounds_min{0.0f}, bounds_max{0.0f}; // relative to the store's origin
   // Every normal n of the chunk has dot(n, cone_axis) >= cone_cos; cone_cos = -1
   // means no restriction.
@@ -95,6 +96,28 @@ struct ChunkInfo {
 // k_dpq_max_dps_per_byte DPs a byte (plus 64), and never more than
 // k_store_max_chunk_dps. Lets a reader refuse a count before allocating for it.
 Status check_payload_holds(Codec codec, std::uint64_t dp_count, std::uint64_t payload_bytes);
+
+// ChunkInfo's fields, in the order of the store's table entry and of the
+// wire's ModelInfo entry, each with its name: the table writer and reader,
+// the ModelInfo encoder and decoder and ModelInfo's equality all run over
+// this list, so a field added to ChunkInfo is added here, once.
+// f(name, file_only, field of each info...) for every field, the fields of
+// all `infos` side by side (two for a comparison); file_only fields (the
+// flags and the payload offset) exist in the store's table alone.
+template <class F, class... Infos>
+void for_each_chunk_field(F&& f, Infos&... infos) {
+  f("chunk_id", false, infos.chunk_id...);
+  f("patch_id", false, infos.patch_id...);
+  f("dp_count", false, infos.dp_count...);
+  f("flags", true, infos.flags...);
+  f("bounds_min", false, infos.bounds_min...);
+  f("bounds_max", false, infos.bounds_max...);
+  f("cone_axis", false, infos.cone_axis...);
+  f("cone_cos", false, infos.cone_cos...);
+  f("payload_offset", true, infos.payload_offset...);
+  f("payload_bytes", false, infos.payload_bytes...);
+  f("checksum", false, infos.checksum...);
+}
 
 // Bounds and normal cone of a set of DPs (fills those ChunkInfo fields only).
 void describe_chunk(std::span<const DifferentialPoint> dps, ChunkInfo& info);
