@@ -14,7 +14,10 @@ set_tests_properties(simplify.teapot PROPERTIES LABELS simplify ENVIRONMENT DP_S
 # Command-line behaviour of the tools, through their real binaries.
 # find_package(dpstream) from a separate project against an installed copy.
 add_test(NAME cmake.consumer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-set_tests_properties(cmake.consumer PROPERTIES TIMEOUT 600)
+set_tests_properties(cmake.consumer PROPERTIES LABELS build TIMEOUT 600)
+# The server and tools without the OpenGL client (-DDP_BUILD_CLIENT=OFF): a separate build.
+add_test(NAME cmake.no_client COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/no_client.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(cmake.no_client PROPERTIES LABELS build TIMEOUT 1200)
 
 add_test(NAME cli.tools COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_tools.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(cli.tools PROPERTIES LABELS cli TIMEOUT 300)
