@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 namespace dp {
 namespace {
 
@@ -32,17 +34,28 @@ TEST(Camera, NormalConeBackFacing) {
   EXPECT_FALSE(cone_faces_away(lo, hi, {0, 1, 0}, -1.0, eye));
   EXPECT_FALSE(cone_faces_away(lo, hi, {0, 1, 0}, 0.99, {0, 0, 0}));
   // Brute force: when culled, no normal in the cone faces any box corner-to-eye direction.
+  // The axes sweep a full turn, so both outcomes must occur: counted, so a
+  // cone_faces_away that never culled (or always did) fails here.
+  int culled = 0, kept = 0;
   for (int trial = 0; trial < 200; ++trial) {
     const double a = trial * 0.0314;
     const glm::dvec3 axis(std::sin(a) * std::cos(3 * a), std::cos(a), std::sin(2 * a) * 0.3);
     const double cc = std::cos(glm::radians(5.0 + trial % 30));
-    if (!cone_faces_away(lo, hi, axis, cc, eye)) continue;
+    if (!cone_faces_away(lo, hi, axis, cc, eye)) {
+      ++kept;
+      continue;
+    }
+    ++culled;
     const glm::dvec3 n = glm::normalize(axis);
     for (int k = 0; k < 8; ++k) {
       const glm::dvec3 corner(k & 1 ? hi.x : lo.x, k & 2 ? hi.y : lo.y, k & 4 ? hi.z : lo.z);
       EXPECT_LT(glm::dot(n, eye - corner), 0.0);
     }
   }
+  // Measured: 89 culled, 111 kept (deterministic). Bound: at least 50 of each (a quarter of the trials).
+  EXPECT_GE(culled, 50);
+  EXPECT_GE(kept, 50);
+  std::printf("cone trials: %d culled, %d kept\n", culled, kept);
 }
 
 TEST(Camera, CanonicalViewsFrameTheBox) {
