@@ -10,10 +10,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+
+#include <sys/resource.h>
 
 namespace dp {
 namespace {
@@ -206,6 +210,34 @@ TEST(Store, RawDecodeChecksLength) {
   EXPECT_EQ(decode_raw(payload, 0.1, 1.0, out).error().code, ErrorCode::truncated);
 }
 
+std::vector<std::uint8_t> file_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::vector<std::uint8_t>(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+// write_file_atomic with the process's file size limit at limit bytes (SIGXFSZ
+// ignored, so write() fails with EFBIG, as on a full disk; works as root too).
+Status write_with_size_limit(const std::string& path, std::span<const std::uint8_t> bytes, rlim_t limit) {
+  rlimit saved{};
+  EXPECT_EQ(::getrlimit(RLIMIT_FSIZE, &saved), 0);
+  void (*old_handler)(int) = std::signal(SIGXFSZ, SIG_IGN);
+  rlimit small = saved;
+  small.rlim_cur = limit;
+  EXPECT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
+  const Status st = write_file_atomic(path, bytes);
+  EXPECT_EQ(::setrlimit(RLIMIT_FSIZE, &saved), 0);
+  std::signal(SIGXFSZ, old_handler);
+  return st;
+}
+
+std::size_t temporaries_in(const std::filesystem::path& dir) {
+  std::size_t n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) n += e.path().filename().string().find(".tmp.") != std::string::npos;
+  return n;
+}
+
+// A write that fails over an existing file (the disk fills halfway through, or
+// the target cannot be replaced) leaves that file's bytes as they were and no temporary.
 TEST(Store, AtomicWriteKeepsThePreviousFileOnFailure) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::temp_directory_path() / "dp_atomic_test";
@@ -214,16 +246,28 @@ TEST(Store, AtomicWriteKeepsThePreviousFileOnFailure) {
   const std::string path = (dir / "a.dps").string();
   const std::vector<std::uint8_t> first(100, 1), second(200, 2);
   ASSERT_TRUE(write_file_atomic(path, first).ok());
-  // A target that cannot be replaced (a directory) fails and leaves no temporary behind.
+  // The disk fills after 150 of the 200 bytes: the write fails, a.dps still holds the first bytes.
+  const Status full = write_with_size_limit(path, second, 150);
+  ASSERT_FALSE(full.ok());
+  EXPECT_EQ(full.error().code, ErrorCode::io);
+  EXPECT_NE(full.error().message.find("a.dps: write failed"), std::string::npos) << full.error().describe();
+  EXPECT_EQ(file_bytes(path), first);
+  EXPECT_EQ(temporaries_in(dir), 0u);
+  // A target that cannot be replaced (a non-empty directory): the rename fails, the directory stays.
   const std::string dir_target = (dir / "sub").string();
   fs::create_directories(dir_target + "/x");
-  EXPECT_FALSE(write_file_atomic(dir_target, second).ok());
-  EXPECT_FALSE(write_file_atomic((dir / "missing" / "b.dps").string(), second).ok());
+  const Status onto_dir = write_file_atomic(dir_target, second);
+  ASSERT_FALSE(onto_dir.ok());
+  EXPECT_NE(onto_dir.error().message.find("rename failed"), std::string::npos) << onto_dir.error().describe();
+  EXPECT_TRUE(fs::is_directory(dir_target + "/x"));
+  const Status no_dir = write_file_atomic((dir / "missing" / "b.dps").string(), second);
+  ASSERT_FALSE(no_dir.ok());
+  EXPECT_NE(no_dir.error().message.find("cannot create a temporary file"), std::string::npos) << no_dir.error().describe();
+  EXPECT_EQ(file_bytes(path), first);
+  // The same write without the limit replaces the file.
   ASSERT_TRUE(write_file_atomic(path, second).ok());
-  EXPECT_EQ(fs::file_size(path), 200u);
-  int entries = 0;
-  for (const auto& e : fs::directory_iterator(dir)) entries += e.path().filename().string().find(".tmp.") != std::string::npos;
-  EXPECT_EQ(entries, 0) << "no temporary files left";
+  EXPECT_EQ(file_bytes(path), second);
+  EXPECT_EQ(temporaries_in(dir), 0u) << "no temporary files left";
   fs::remove_all(dir);
 }
 
