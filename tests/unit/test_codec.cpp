@@ -15,6 +15,9 @@
 
 #include <glm/geometric.hpp>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <cstring>
 
 namespace dp {
@@ -61,6 +64,82 @@ void expect_within_bounds(const CompareStats& st, const StoreHeader& h) {
   EXPECT_EQ(st.colour_mismatches, 0u);
 }
 
+// v turned by `degrees` about the unit axis (Rodrigues), in double.
+glm::vec3 turned(const glm::vec3& v, const glm::dvec3& axis, double degrees) {
+  const double a = degrees * M_PI / 180.0;
+  const glm::dvec3 x(v);
+  return glm::vec3(x * std::cos(a) + glm::cross(axis, x) * std::sin(a) + axis * glm::dot(axis, x) * (1 - std::cos(a)));
+}
+
+// compare_dps on one perturbation of a teapot chunk (100 DPs, spacing about
+// 0.05): `change` edits the reference copy and the other copy.
+template <class Change> CompareStats compare_after(Change change, double floor = 1e-3) {
+  const Chunk c = sample_chunk(builtin_model("teapot").value(), 10, Codec::raw);
+  std::vector<DifferentialPoint> reference = c.dps, other = c.dps;
+  change(reference, other);
+  CompareStats st;
+  compare_dps(reference, other, floor, st);
+  return st;
+}
+
+// compare_dps, the check behind every codec bound here and in dpinfo --compare:
+// each known perturbation is reported as the error put in, and only that one.
+TEST(Compare, ReportsKnownPerturbations) {
+  using Dps = std::vector<DifferentialPoint>;
+  const CompareStats same = compare_after([](Dps&, Dps& o) { std::reverse(o.begin(), o.end()); });
+  EXPECT_EQ(same.reference_dps, 100u);
+  EXPECT_EQ(same.other_dps, 100u);
+  EXPECT_EQ(same.unmatched, 0u) << "a reordered copy matches one to one";
+  EXPECT_EQ(same.max_position_error, 0.0);
+  EXPECT_EQ(same.max_frame_degrees, 0.0);
+  EXPECT_EQ(same.max_curvature_relative, 0.0);
+  EXPECT_EQ(same.colour_mismatches, 0u);
+  // DP 3 moved 1e-4 along its normal (far below the spacing: still its own nearest).
+  const CompareStats moved = compare_after([](Dps&, Dps& o) { o[3].position += 1e-4f * o[3].normal; });
+  EXPECT_NEAR(moved.max_position_error, 1e-4, 1e-6); // float positions near 3: rounding 2.4e-7
+  EXPECT_NEAR(moved.mean_position_error(), 1e-6, 1e-8);
+  EXPECT_EQ(moved.max_frame_degrees, 0.0);
+  // DP 7's frame turned 2 degrees about its normal, DP 8's 0.5 degree about an oblique axis.
+  const CompareStats frame = compare_after([](Dps&, Dps& o) {
+    o[7].dir_u = turned(o[7].dir_u, glm::dvec3(o[7].normal), 2.0);
+    o[7].dir_v = turned(o[7].dir_v, glm::dvec3(o[7].normal), 2.0);
+    const glm::dvec3 axis = glm::normalize(glm::dvec3(o[8].normal + o[8].dir_u + o[8].dir_v));
+    for (glm::vec3* v : {&o[8].dir_u, &o[8].dir_v, &o[8].normal}) *v = turned(*v, axis, 0.5);
+  });
+  EXPECT_NEAR(frame.max_frame_degrees, 2.0, 1e-4);
+  EXPECT_EQ(frame.max_position_error, 0.0);
+  // k_u of DP 11 3% larger; DP 12's k_v 0 in the reference and a quarter of the floor in the copy.
+  const CompareStats k = compare_after([](Dps&, Dps& o) { o[11].k_u *= 1.03f; });
+  EXPECT_NEAR(k.max_curvature_relative, 0.03, 1e-6);
+  const CompareStats k_floor = compare_after([](Dps& r, Dps& o) { r[12].k_v = 0.0f, o[12].k_v = 0.25e-3f; });
+  EXPECT_NEAR(k_floor.max_curvature_relative, 0.25, 1e-6) << "below the floor the error is relative to the floor";
+  const CompareStats colour = compare_after([](Dps&, Dps& o) { o[20].diffuse.g ^= 1, o[21].specular.b ^= 1; });
+  EXPECT_EQ(colour.colour_mismatches, 2u);
+  EXPECT_EQ(colour.max_position_error, 0.0);
+  // DP 5 dropped; DP 6 in place of DP 5: one reference DP unmatched each time.
+  const CompareStats dropped = compare_after([](Dps&, Dps& o) { o.erase(o.begin() + 5); });
+  EXPECT_EQ(dropped.other_dps, 99u);
+  EXPECT_EQ(dropped.unmatched, 1u);
+  glm::dvec3 gap(0.0);
+  const CompareStats twice = compare_after([&](Dps&, Dps& o) {
+    gap = glm::dvec3(o[6].position - o[5].position);
+    o[5] = o[6];
+  });
+  EXPECT_EQ(twice.unmatched, 1u);
+  EXPECT_EQ(twice.max_position_error, 0.0) << "the copy of DP 6 is nearest DP 6";
+  EXPECT_GT(glm::length(gap), 0.01);
+}
+
+TEST(Compare, FrameAngleOfAKnownRotation) {
+  DifferentialPoint a, b;
+  const glm::dvec3 axis = glm::normalize(glm::dvec3(1, 2, 3));
+  for (double degrees : {0.01, 0.25, 10.0, 90.0, 179.0}) {
+    for (glm::vec3 DifferentialPoint::*v : {&DifferentialPoint::dir_u, &DifferentialPoint::dir_v, &DifferentialPoint::normal})
+      b.*v = turned(a.*v, axis, degrees);
+    EXPECT_NEAR(frame_angle_radians(a, b) * 180.0 / M_PI, degrees, 1e-4) << degrees;
+  }
+}
+
 TEST(Dpq, MeetsBoundsOnTeapotWarpedTeapotAndBspline) {
   const Model teapot = builtin_model("teapot").value();
   for (const Model& m : {teapot, warp_model(teapot, 3), builtin_model("geomdl_surface01").value()}) {
@@ -96,10 +175,28 @@ TEST(Dpq, HalfWidthsRecomputedAndColoursFromPalette) {
   CompareStats st;
   compare_dps(c.dps, out, 1e-3 / diagonal(c.header), st);
   EXPECT_EQ(st.colour_mismatches, 0u);
+  // lambda = min(delta, sqrt(2 eps - eps^2) / |k|) (dp-method.md, section 4), in double here.
+  const double eps = c.header.epsilon, delta = c.header.delta, a = std::sqrt(2 * eps - eps * eps);
+  const auto expected = [&](float k) { return std::min(delta, a / std::fabs(double(k))); };
+  std::size_t clipped = 0;
   for (const DifferentialPoint& dp : out) {
-    EXPECT_EQ(dp.lambda_u, half_width(dp.k_u, c.header.epsilon, c.header.delta));
-    EXPECT_EQ(dp.lambda_v, half_width(dp.k_v, c.header.epsilon, c.header.delta));
+    EXPECT_NEAR(dp.lambda_u, expected(dp.k_u), 1e-6 * delta);
+    EXPECT_NEAR(dp.lambda_v, expected(dp.k_v), 1e-6 * delta);
+    clipped += dp.lambda_u < delta;
   }
+  // sphere8 (|k| about 1) at grid 10: a / |k| = 0.436 < delta = 0.460, so every width is
+  // a / |k| (measured: 100 of 100); the delta branch is checked in FlatAndZeroCurvatureAndEmptyChunks.
+  EXPECT_EQ(clipped, out.size()) << "eps " << eps << " delta " << delta;
+}
+
+// half_width on hand values: eps 0.02 gives a = sqrt(0.0396) = 0.198997487...
+TEST(Geometry, HalfWidthHandValues) {
+  EXPECT_FLOAT_EQ(half_width(0.0f, 0.02, 0.1), 0.1f);            // flat: delta
+  EXPECT_FLOAT_EQ(half_width(1.0f, 0.02, 0.1), 0.1f);            // a / |k| = 0.199 > delta
+  EXPECT_FLOAT_EQ(half_width(10.0f, 0.02, 0.1), 0.0198997487f);  // a / 10
+  EXPECT_FLOAT_EQ(half_width(-10.0f, 0.02, 0.1), 0.0198997487f); // the sign does not matter
+  EXPECT_FLOAT_EQ(half_width(1e30f, 0.02, 0.1), 1.98997487e-31f);
+  EXPECT_FLOAT_EQ(half_width(2.0f, 1.0, 5.0), 0.5f);             // eps 1: a = 1
 }
 
 TEST(Dpq, FlatAndZeroCurvatureAndEmptyChunks) {
@@ -108,7 +205,11 @@ TEST(Dpq, FlatAndZeroCurvatureAndEmptyChunks) {
   std::vector<std::uint8_t> payload = encode_chunk_payload(c.header, c.dps).value();
   std::vector<DifferentialPoint> out(c.dps.size());
   ASSERT_TRUE(decode_chunk_payload(c.header, payload, out).ok());
-  for (const DifferentialPoint& dp : out) EXPECT_EQ(dp.k_u, 0.0f);
+  for (const DifferentialPoint& dp : out) {
+    EXPECT_EQ(dp.k_u, 0.0f);
+    EXPECT_EQ(dp.k_v, 0.0f);
+    EXPECT_EQ(dp.lambda_u, float(c.header.delta)) << "flat: the half-width is delta";
+  }
   const std::vector<std::uint8_t> empty = encode_chunk_payload(c.header, {}).value();
   EXPECT_TRUE(decode_chunk_payload(c.header, empty, {}).ok());
 }
@@ -131,6 +232,28 @@ TEST(Baselines, DracoAndMeshoptMeetTheSameBounds) {
   }
 }
 
+// How many one-bit flips of the 6 x 6 chunk each decoder takes (the payload
+// formats detect the rest; the store's chunk checksum catches them all).
+// Measured, of every flip: dpq 48 of 281, meshopt 397 of 504, draco 1183 of
+// 1314, raw 2232 of 2232 (raw has no redundancy). Asserted: the finite-DP check
+// ran on decoded flips (at least 40 each), and no decoder takes more flips than
+// measured (one that stopped detecting damage fails).
+void expect_flips_decoded(Codec codec, std::size_t decoded, std::size_t flips) {
+  struct Measured {
+    Codec codec;
+    std::size_t decoded, flips;
+  };
+  for (const Measured& m : {Measured{Codec::dpq, 48, 281}, Measured{Codec::meshopt, 397, 504},
+                            Measured{Codec::draco, 1183, 1314}, Measured{Codec::raw, 2232, 2232}}) {
+    if (m.codec != codec) continue;
+    EXPECT_EQ(flips, m.flips) << "payload size changed: re-measure";
+    EXPECT_LE(decoded, m.decoded);
+    EXPECT_GE(decoded, 40u);
+    return;
+  }
+  ADD_FAILURE() << "no measurement for " << codec_name(codec);
+}
+
 // Every decoder, on every truncation and on flipped bytes: a named error or,
 // for a flip the format cannot detect, DPs that are still finite and valid.
 TEST(Decoders, TruncatedAndFlippedPayloadsAreRefusedOrValid) {
@@ -145,13 +268,20 @@ TEST(Decoders, TruncatedAndFlippedPayloadsAreRefusedOrValid) {
       ASSERT_FALSE(s.ok()) << "length " << len;
       EXPECT_FALSE(s.error().message.empty());
     }
+    std::size_t decoded = 0;
     for (std::size_t i = 0; i < payload.size(); ++i) {
       std::vector<std::uint8_t> bad = payload;
       bad[i] ^= std::uint8_t(1u << (i % 8));
-      if (decode_chunk_payload(c.header, bad, out).ok()) {
-        for (const DifferentialPoint& dp : out) ASSERT_TRUE(is_finite(dp)) << "flip at " << i;
+      const Status s = decode_chunk_payload(c.header, bad, out);
+      if (!s.ok()) {
+        EXPECT_FALSE(s.error().message.empty()) << "flip at " << i;
+        continue;
       }
+      ++decoded;
+      for (const DifferentialPoint& dp : out) ASSERT_TRUE(is_finite(dp)) << "flip at " << i;
     }
+    std::printf("%s: %zu of %zu one-bit flips decoded\n", codec_name(codec), decoded, payload.size());
+    expect_flips_decoded(codec, decoded, payload.size());
     // A wrong DP count is refused, never padded or cut.
     std::vector<DifferentialPoint> more(c.dps.size() + 1), fewer(c.dps.size() - 1);
     EXPECT_FALSE(decode_chunk_payload(c.header, payload, more).ok());
@@ -220,10 +350,13 @@ TEST(Decoders, DpqRefusesBadRowStride) {
     EXPECT_NE(s.error().message.find("stride"), std::string::npos) << s.error().describe();
   }
   EXPECT_EQ(with_stride(0, 1).error().code, ErrorCode::corrupt) << "a predictor without rows";
-  // A well-formed but wrong stride decodes other DPs or fails, never to garbage.
+  // A well-formed but wrong stride desynchronises the residual streams: measured, each is refused
+  // (2 and 70: a stream ends early, truncated; 11 and 13: residuals left over, corrupt).
   for (std::uint32_t stride : {2u, 11u, 13u, 70u}) {
-    if (!with_stride(stride, payload[3]).ok()) continue;
-    for (const DifferentialPoint& dp : out) ASSERT_TRUE(is_finite(dp)) << "stride " << stride;
+    const Status s = with_stride(stride, payload[3]);
+    ASSERT_FALSE(s.ok()) << "stride " << stride;
+    EXPECT_TRUE(s.error().code == ErrorCode::truncated || s.error().code == ErrorCode::corrupt) << s.error().describe();
+    EXPECT_NE(s.error().message.find("residual"), std::string::npos) << s.error().describe();
   }
 }
 
@@ -253,8 +386,17 @@ TEST(Store, DpqStoreRoundTripAndHeaderParams) {
   EXPECT_EQ(view.header().version_minor, k_store_version_minor);
   EXPECT_EQ(view.header().codec, Codec::dpq);
   EXPECT_EQ(view.header().dpq, contents.header.dpq);
-  std::vector<DifferentialPoint> dps;
-  for (std::size_t i = 0; i < view.chunks().size(); ++i) EXPECT_TRUE(view.decode_chunk(i, dps).ok());
+  // Every chunk decodes, and the decoded DPs are the sampled ones within dpq's bounds.
+  std::vector<DifferentialPoint> dps, all;
+  for (std::size_t i = 0; i < view.chunks().size(); ++i) {
+    ASSERT_TRUE(view.decode_chunk(i, dps).ok()) << "chunk " << i;
+    all.insert(all.end(), dps.begin(), dps.end());
+  }
+  ASSERT_EQ(all.size(), s.dps.size());
+  CompareStats st;
+  compare_dps(s.dps, all, DpqErrorBounds{}.curvature_floor_fraction / diagonal(view.header()), st);
+  expect_within_bounds(st, view.header());
+  EXPECT_GT(st.max_position_error, 0.0) << "dpq is lossy: the comparison saw coded DPs";
   // dpq parameters on a raw store are refused when writing.
   StoreContents raw = build_store_contents(s, "teapot", Codec::raw).value();
   raw.header.dpq = contents.header.dpq;
