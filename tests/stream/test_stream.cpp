@@ -452,7 +452,12 @@ TEST(Stream, DamagedChunkIsRefusedAndTheRestStreams) {
       ASSERT_TRUE(wait_until([&] { return r.model_info().has_value() || r.state() == net::ReceiverState::failed; }))
           << r.error();
       ASSERT_TRUE(r.model_info().has_value()) << r.error();
-      r.send_view(view_of("three-quarter", r.model_info()->header, 1, true));
+      const View view = view_of("three-quarter", r.model_info()->header, 1, true);
+      // The view needs the damaged chunk (in the frustum, facing the eye), so ViewDone waits on its refusal.
+      const glm::dvec3 lo(info.bounds_min), hi(info.bounds_max);
+      ASSERT_FALSE(box_outside_frustum(make_frustum(view.camera), lo, hi));
+      ASSERT_FALSE(cone_faces_away(lo, hi, glm::dvec3(info.cone_axis), info.cone_cos, view.camera.eye));
+      r.send_view(view);
       std::vector<bool> seen(original.view().chunks().size(), false);
       // ViewDone still comes: the damaged chunk was handed out (and refused), not left waiting.
       EXPECT_TRUE(wait_until([&] {
@@ -461,6 +466,12 @@ TEST(Stream, DamagedChunkIsRefusedAndTheRestStreams) {
                server.log.count_containing("not sent") == std::size_t(session);
       })) << server.log.joined();
       for (net::ReceivedChunk& c : r.chunks().take()) seen[c.chunk] = true;
+      ASSERT_TRUE(wait_until([&] { return !r.stats().views_done.empty(); })) << "no ViewDone: " << r.error();
+      const net::ViewDoneRecord done = r.stats().views_done.front();
+      EXPECT_EQ(done.sequence, 1u);
+      EXPECT_GT(done.chunks_held, 0u); // the needed chunks (ViewDone comes before the prefetched rest)
+      EXPECT_LE(done.chunks_held, seen.size() - 1);
+      EXPECT_EQ(r.stats().views_done.size(), 1u);
       EXPECT_FALSE(seen[damaged]);
       EXPECT_EQ(std::count(seen.begin(), seen.end(), true), std::ptrdiff_t(seen.size() - 1));
       EXPECT_NE(r.state(), net::ReceiverState::failed) << r.error();
