@@ -1,8 +1,8 @@
 // Numerical robustness: scale and offset invariance, the closed-form frame
 // against an independent long-double evaluation on seeded random Bezier
 // patches, and near-degenerate input through the whole pipeline
-// (sample -> simplify -> dpq encode -> decode). Every case either gives
-// finite DPs or a named error; none may give NaN/Inf or hang.
+// (sample -> simplify -> dpq encode -> decode). Every case gives its
+// measured outcome, finite DPs or a named error; none may give NaN/Inf or hang.
 #include "../lib/random_model.hpp"
 #include "../unit/analytic_surfaces.hpp"
 
@@ -322,61 +322,77 @@ Model one_patch(const std::string& name, Patch p) {
   return m;
 }
 
-struct Handled {
-  bool sampled = false;
-  std::size_t kept = 0;
-  std::uint64_t holes = 0;
+// What the dpbuild pipeline made of a degenerate model: the first refusal
+// (stage and error), or the DPs kept, the holes they leave and the store decoded.
+struct Outcome {
+  std::string refused_at;        // "sample", "simplify", "holes", "encode"; empty when handled
+  Error error;                   // the refusal
+  std::size_t sampled = 0, kept = 0;
+  std::uint64_t holes = 0, hole_samples = 0;
+  std::size_t decoded = 0;       // DPs decoded from the serialised dpq store
 };
 
-// A degenerate model is either refused with a named error or gives finite DPs
-// that leave at most max_holes holes in its surface (where the surface has
-// normals to check); `out`, when given, records what happened.
-void expect_handled_or_refused(const Model& model, const char* what, std::uint64_t max_holes = 0,
-                               Handled* out = nullptr) {
+// Samples at grid 12, simplifies, counts holes at 4x the grid, encodes with
+// dpq and decodes; every DP on the way must be finite.
+Outcome run_pipeline(const Model& model, const char* what) {
+  Outcome o;
+  const auto refuse = [&](const char* stage, const Error& e) {
+    o.refused_at = stage, o.error = e;
+    std::printf("%s: %s refused: %s\n", what, stage, e.describe().c_str());
+    return o;
+  };
   SamplingParams sp;
   sp.grid = 12;
   Result<SampledModel> sampled = sample_model(model, sp);
-  if (!sampled) {
-    EXPECT_FALSE(sampled.error().describe().empty());
-    std::printf("%s: refused: %s\n", what, sampled.error().describe().c_str());
-    return;
-  }
+  if (!sampled) return refuse("sample", sampled.error());
   EXPECT_EQ(count_nonfinite(sampled.value().dps), 0u) << what;
-  if (out) out->sampled = true;
+  o.sampled = sampled.value().dps.size();
   Result<SimplifyResult> simp = simplify(model, sampled.value(), SimplifyParams{});
-  if (!simp) {
-    EXPECT_FALSE(simp.error().describe().empty());
-    std::printf("%s: simplify refused: %s\n", what, simp.error().describe().c_str());
-    return;
-  }
+  if (!simp) return refuse("simplify", simp.error());
   const SampledModel kept = select_dps(sampled.value(), simp.value().kept);
   EXPECT_EQ(count_nonfinite(kept.dps), 0u) << what;
-  if (out) out->kept = kept.dps.size();
+  o.kept = kept.dps.size();
   const double diag = control_bounds(model).diagonal();
   Result<HolesReport> holes = count_holes(relative_to(model, kept.origin), 4 * sp.grid, kept.flipped, kept.dps,
                                           default_coverage_tolerance(diag, kept.epsilon));
-  if (holes) {
-    EXPECT_LE(holes.value().uncovered, max_holes) << what;
-    if (out) out->holes = holes.value().uncovered;
-    std::printf("%s: %zu of %zu DPs kept, holes %llu of %llu\n", what, kept.dps.size(), sampled.value().dps.size(),
-                (unsigned long long)holes.value().uncovered, (unsigned long long)holes.value().samples);
-  } else {
-    std::printf("%s: holes check refused: %s\n", what, holes.error().describe().c_str());
-  }
+  if (!holes) return refuse("holes", holes.error());
+  o.holes = holes.value().uncovered, o.hole_samples = holes.value().samples;
+  std::printf("%s: %zu of %zu DPs kept, holes %llu of %llu\n", what, o.kept, o.sampled, (unsigned long long)o.holes,
+              (unsigned long long)o.hole_samples);
   Result<StoreContents> contents = build_store_contents(kept, model.name, Codec::dpq);
-  if (!contents) {
-    std::printf("%s: encode refused: %s\n", what, contents.error().describe().c_str());
-    return;
-  }
+  if (!contents) return refuse("encode", contents.error());
   Result<std::vector<std::uint8_t>> bytes = serialize_store(contents.value());
-  ASSERT_TRUE(bytes.ok()) << bytes.error().describe();
-  Result<StoreView> view = StoreView::parse(bytes.value(), what);
-  ASSERT_TRUE(view.ok()) << view.error().describe();
-  for (std::size_t i = 0; i < view.value().chunks().size(); ++i) {
+  EXPECT_TRUE(bytes.ok()) << (bytes ? "" : bytes.error().describe());
+  Result<StoreView> view = bytes ? StoreView::parse(bytes.value(), what) : Result<StoreView>(bytes.error());
+  EXPECT_TRUE(view.ok()) << (view ? "" : view.error().describe());
+  for (std::size_t i = 0; view && i < view.value().chunks().size(); ++i) {
     std::vector<DifferentialPoint> chunk;
-    ASSERT_TRUE(view.value().decode_chunk(i, chunk).ok()) << what;
+    EXPECT_TRUE(view.value().decode_chunk(i, chunk).ok()) << what;
     EXPECT_EQ(count_nonfinite(chunk), 0u) << what;
+    o.decoded += chunk.size();
   }
+  return o;
+}
+
+// Handled: `kept` of `sampled` DPs kept (as measured), `holes` of the 2304
+// coverage samples uncovered, and every kept DP decoded from the dpq store.
+void expect_handled(const Model& model, const char* what, std::size_t kept, std::size_t sampled,
+                    std::uint64_t holes = 0) {
+  const Outcome o = run_pipeline(model, what);
+  EXPECT_EQ(o.refused_at, "") << what << ": " << o.error.describe();
+  EXPECT_EQ(o.sampled, sampled) << what;
+  EXPECT_EQ(o.kept, kept) << what;
+  EXPECT_EQ(o.hole_samples, 2304u) << what;
+  EXPECT_EQ(o.holes, holes) << what;
+  EXPECT_EQ(o.decoded, o.kept) << what;
+}
+
+// Refused at `stage` with `code` and a message containing `message`.
+void expect_refused(const Model& model, const char* what, const char* stage, ErrorCode code, const char* message) {
+  const Outcome o = run_pipeline(model, what);
+  EXPECT_EQ(o.refused_at, stage) << what;
+  EXPECT_EQ(o.error.code, code) << what << ": " << o.error.describe();
+  EXPECT_NE(o.error.message.find(message), std::string::npos) << what << ": " << o.error.describe();
 }
 
 std::vector<glm::dvec3> bicubic_grid(double size, double height) {
@@ -387,6 +403,8 @@ std::vector<glm::dvec3> bicubic_grid(double size, double height) {
   return pts;
 }
 
+// Each near-degenerate case has one measured outcome (grid 12, 144 DPs sampled):
+// handled with the DPs kept and holes stated, or refused with a named error.
 TEST(StressNumeric, NearDegenerateInputIsHandledOrRefused) {
   // Every control point within 1e-12 of (1, 2, 3). Relative to its origin
   // (the rounded centre, 2^-38 steps) this is an ordinary random bicubic patch
@@ -402,44 +420,46 @@ TEST(StressNumeric, NearDegenerateInputIsHandledOrRefused) {
     std::vector<glm::dvec3> unit, tiny;
     for (int i = 0; i < 16; ++i) unit.emplace_back(jitter(rng), jitter(rng), jitter(rng));
     for (const glm::dvec3& p : unit) tiny.push_back(glm::dvec3(1.0, 2.0, 3.0) + 1e-12 * p);
-    Handled at_unit, at_tiny;
-    expect_handled_or_refused(one_patch("unit", make_bezier_patch(3, 3, unit).value()), "random patch at unit size", 6,
-                              &at_unit);
-    expect_handled_or_refused(one_patch("coincident", make_bezier_patch(3, 3, tiny).value()), "coincident to 1e-12", 6,
-                              &at_tiny);
-    EXPECT_TRUE(at_unit.sampled && at_tiny.sampled);
-    EXPECT_EQ(at_tiny.kept, at_unit.kept);
-    EXPECT_EQ(at_tiny.holes, at_unit.holes);
+    // Measured: 52 of 144 kept, 6 holes, at both sizes.
+    expect_handled(one_patch("unit", make_bezier_patch(3, 3, unit).value()), "random patch at unit size", 52, 144, 6);
+    expect_handled(one_patch("coincident", make_bezier_patch(3, 3, tiny).value()), "coincident to 1e-12", 52, 144, 6);
   }
-  // Zero area: all control points equal; and all on one line.
+  // Zero area: all control points equal; and all on one line. Measured: refused by sampling.
+  const char* no_frame = "no finite surface frame near";
   {
     std::vector<glm::dvec3> pts(16, glm::dvec3(1.0, 1.0, 1.0));
-    expect_handled_or_refused(one_patch("point", make_bezier_patch(3, 3, pts).value()), "zero-area (one point)");
+    expect_refused(one_patch("point", make_bezier_patch(3, 3, pts).value()), "zero-area (one point)", "sample",
+                   ErrorCode::degenerate, no_frame);
     std::vector<glm::dvec3> line;
     for (int i = 0; i < 4; ++i)
       for (int j = 0; j < 4; ++j) line.emplace_back(i + j, 0.0, 0.0);
-    expect_handled_or_refused(one_patch("line", make_bezier_patch(3, 3, line).value()), "zero-area (a line)");
+    expect_refused(one_patch("line", make_bezier_patch(3, 3, line).value()), "zero-area (a line)", "sample",
+                   ErrorCode::degenerate, no_frame);
   }
   // Folded onto itself: the u control rows go out and come back, so the
   // surface doubles over along u = 0.5 (pu vanishes on the fold line).
+  // Measured: handled, 22 of 144 kept, no holes.
   {
     std::vector<glm::dvec3> pts;
     const double xs[4] = {0.0, 1.0, 1.0, 0.0};
     for (int i = 0; i < 4; ++i)
       for (int j = 0; j < 4; ++j) pts.emplace_back(xs[i], j / 3.0, 0.1 * (i == 1 || i == 2));
-    expect_handled_or_refused(one_patch("folded", make_bezier_patch(3, 3, pts).value()), "folded");
+    expect_handled(one_patch("folded", make_bezier_patch(3, 3, pts).value()), "folded", 22, 144);
   }
-  // A patch collapsed to 1e-12 in one direction (a sliver).
+  // A patch collapsed to 1e-12 in one direction (a sliver). Measured: refused by sampling.
   {
     std::vector<glm::dvec3> pts;
     for (int i = 0; i < 4; ++i)
       for (int j = 0; j < 4; ++j) pts.emplace_back(i / 3.0, 1e-12 * j, 0.2 * (i == 1 || i == 2));
-    expect_handled_or_refused(one_patch("sliver", make_bezier_patch(3, 3, pts).value()), "sliver 1e-12 wide");
+    expect_refused(one_patch("sliver", make_bezier_patch(3, 3, pts).value()), "sliver 1e-12 wide", "sample",
+                   ErrorCode::degenerate, no_frame);
   }
 }
 
 // Spheres of radius 1e-9 to 1e9 (curvatures 1e9 to 1e-9) and bumps of
-// height 1e-9 x their size: finite DPs, correct curvature, no holes.
+// height 1e-9 x their size: finite DPs, correct curvature, no holes, and the
+// same DPs kept at every scale (measured: 40 of 144 for the spheres, 11 of
+// 144 for both bumps).
 TEST(StressNumeric, CurvaturesFrom1eMinus9To1e9) {
   for (double r : {1e-9, 1e-5, 1.0, 1e5, 1e9}) {
     const Model m = one_patch("sphere", test::sphere(r));
@@ -453,12 +473,12 @@ TEST(StressNumeric, CurvaturesFrom1eMinus9To1e9) {
     }
     char what[64];
     std::snprintf(what, sizeof what, "sphere radius %g", r);
-    expect_handled_or_refused(m, what);
+    expect_handled(m, what, 40, 144);
   }
   for (double h : {1e-9, 1e-3}) {
     char what[64];
     std::snprintf(what, sizeof what, "bump of relative height %g", h);
-    expect_handled_or_refused(one_patch("bump", make_bezier_patch(3, 3, bicubic_grid(1.0, h)).value()), what);
+    expect_handled(one_patch("bump", make_bezier_patch(3, 3, bicubic_grid(1.0, h)).value()), what, 11, 144);
   }
 }
 
