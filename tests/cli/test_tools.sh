@@ -7,20 +7,20 @@ trap 'rm -rf "$tmp"' EXIT
 . "$(dirname "$0")/../lib/check.sh"
 
 # Help and usage errors.
-check "dpbuild --help" bash -c "'$bin/dpbuild' --help | grep -q -- --epsilon"
-check "dpinfo --help" bash -c "'$bin/dpinfo' --help | grep -q -- --verify"
-check "dpbuild without args fails" bash -c "! '$bin/dpbuild' 2>/dev/null"
+check "dpbuild --help" bash -c "timeout 60 '$bin/dpbuild' --help | grep -q -- --epsilon"
+check "dpinfo --help" bash -c "timeout 60 '$bin/dpinfo' --help | grep -q -- --verify"
+expect_fail "dpbuild without args: usage error" 106 "MODEL is required" "$bin/dpbuild"
 
 # The teapot at the paper's sampling density.
-"$bin/dpbuild" teapot -o "$tmp/teapot.dps" --grid 70 --no-simplify --codec raw --json -q > "$tmp/build.json"
+timeout 120 "$bin/dpbuild" teapot -o "$tmp/teapot.dps" --grid 70 --no-simplify --codec raw --json -q > "$tmp/build.json"
 check "dpbuild exit 0" test $? -eq 0
 check "156800 DPs" test "$(json_field "$tmp/build.json" dps)" = 156800
 check "32 patches" test "$(json_field "$tmp/build.json" patches)" = 32
 check "32 chunks" test "$(json_field "$tmp/build.json" chunks)" = 32
 check "bytes = file size" test "$(json_field "$tmp/build.json" bytes)" = "$(stat -c %s "$tmp/teapot.dps")"
-check "no temporaries left" bash -c "! ls -A '$tmp' | grep -q tmp"
+check "no temporaries left" test "$(ls -A "$tmp")" = "$(printf 'build.json\nteapot.dps')"
 
-"$bin/dpinfo" "$tmp/teapot.dps" --json --verify > "$tmp/info.json"
+timeout 120 "$bin/dpinfo" "$tmp/teapot.dps" --json --verify > "$tmp/info.json"
 check "dpinfo --verify exit 0" test $? -eq 0
 check "dpinfo dps" test "$(json_field "$tmp/info.json" dps)" = 156800
 check "dpinfo raw_bytes" test "$(json_field "$tmp/info.json" raw_bytes)" = $((156800 * 62))
@@ -28,57 +28,52 @@ check "dpinfo nonfinite 0" test "$(json_field "$tmp/info.json" nonfinite)" = 0
 check "dpinfo codec raw" test "$(json_field "$tmp/info.json" codec)" = '"raw"'
 
 # Simplified by default: fewer DPs than the paper's 25,713 and no holes against the true surface.
-"$bin/dpbuild" teapot -o "$tmp/simple.dps" --json -q > "$tmp/simple.json"
+timeout 120 "$bin/dpbuild" teapot -o "$tmp/simple.dps" --json -q > "$tmp/simple.json"
 check "simplified build exit 0" test $? -eq 0
 check "sampled_dps 156800" test "$(json_field "$tmp/simple.json" sampled_dps)" = 156800
 check "simplified below the paper's count" test "$(json_field "$tmp/simple.json" dps)" -lt 25713
-"$bin/dpinfo" "$tmp/simple.dps" --holes teapot --json > "$tmp/holes.json"
+timeout 120 "$bin/dpinfo" "$tmp/simple.dps" --holes teapot --json > "$tmp/holes.json"
 check "dpinfo --holes exit 0" test $? -eq 0
 check "simplified holes_fraction 0" test "$(json_field "$tmp/holes.json" holes_fraction)" = 0.0
-"$bin/dpinfo" "$tmp/teapot.dps" --holes teapot --holes-grid 211 --json > "$tmp/holes_full.json"
+timeout 120 "$bin/dpinfo" "$tmp/teapot.dps" --holes teapot --holes-grid 211 --json > "$tmp/holes_full.json"
 check "unsimplified holes_fraction 0" test "$(json_field "$tmp/holes_full.json" holes_fraction)" = 0.0
 
 # Damage one payload byte of chunk 5: --verify fails and names the chunk.
 offset=$((256 + 32 * 96 + 5 * 4900 * 62 + 1000))
 cp "$tmp/teapot.dps" "$tmp/bad.dps"
 printf '\xff' | dd of="$tmp/bad.dps" bs=1 seek=$offset conv=notrunc status=none
-"$bin/dpinfo" "$tmp/bad.dps" --verify > /dev/null 2> "$tmp/err.txt"
-check "damaged store exit non-zero" test $? -ne 0
-check "damaged chunk named" grep -q "chunk 5 (patch 5): payload checksum mismatch" "$tmp/err.txt"
+expect_fail "damaged store: exit 2, chunk named" 2 "chunk 5 \(patch 5\): payload checksum mismatch" \
+  "$bin/dpinfo" "$tmp/bad.dps" --verify
 
 # Truncated store.
 head -c 5000 "$tmp/teapot.dps" > "$tmp/short.dps"
-"$bin/dpinfo" "$tmp/short.dps" > /dev/null 2> "$tmp/err.txt"
-check "truncated store exit non-zero" test $? -ne 0
-check "truncated store message" grep -q "truncated" "$tmp/err.txt"
+expect_fail "truncated store: exit 1, named" 1 "truncated: .*short.dps: chunk 0: .* runs past the end of the file" \
+  "$bin/dpinfo" "$tmp/short.dps"
 
 # A failed build leaves the previous store intact.
 cp "$tmp/teapot.dps" "$tmp/keep.dps"
 before=$(sha256sum < "$tmp/keep.dps")
 printf '1\n3 3\n0 0 0\n' > "$tmp/broken.bpt"
-"$bin/dpbuild" "$tmp/broken.bpt" -o "$tmp/keep.dps" -q 2> "$tmp/err.txt"
-check "malformed model exit non-zero" test $? -ne 0
+timeout 60 "$bin/dpbuild" "$tmp/broken.bpt" -o "$tmp/keep.dps" -q 2> "$tmp/err.txt"
+check "malformed model exit 1" test $? -eq 1
 check "malformed model: one line naming file and line" \
   bash -c "test \$(wc -l < '$tmp/err.txt') -eq 1 && grep -q 'broken.bpt:3: unexpected end of file' '$tmp/err.txt'"
 check "previous store intact" test "$(sha256sum < "$tmp/keep.dps")" = "$before"
 
 printf '1\n1 1\n0 0 0\n0 1 0\n1 0 nan\n1 1 1\n' > "$tmp/nan.bpt"
-"$bin/dpbuild" "$tmp/nan.bpt" -o "$tmp/nan.dps" -q 2> "$tmp/err.txt"
-check "NaN model exit non-zero" test $? -ne 0
-check "NaN model message" grep -q "nan.bpt:5: .*not a finite number" "$tmp/err.txt"
+expect_fail "NaN model: exit 1, file and line named" 1 "nan.bpt:5: .*not a finite number" \
+  "$bin/dpbuild" "$tmp/nan.bpt" -o "$tmp/nan.dps" -q
 check "NaN model: no store" test ! -e "$tmp/nan.dps"
 
-"$bin/dpbuild" no-such-model -o "$tmp/x.dps" -q 2> "$tmp/err.txt"
-check "unknown model exit non-zero" test $? -ne 0
-check "unknown model lists built-ins" grep -q "teapot" "$tmp/err.txt"
+expect_fail "unknown model: exit 1, built-ins listed" 1 "no-such-model.*teapot" "$bin/dpbuild" no-such-model -o "$tmp/x.dps" -q
 
 # The default codec is dpq; every codec's store compares against raw within the dpq bounds.
-"$bin/dpbuild" teapot -o "$tmp/t20raw.dps" --grid 20 --no-simplify --codec raw -q
-"$bin/dpbuild" teapot -o "$tmp/t20.dps" --grid 20 --no-simplify -q
-check "default codec dpq" bash -c "'$bin/dpinfo' '$tmp/t20.dps' --json | grep -q '\"codec\":\"dpq\"'"
+timeout 120 "$bin/dpbuild" teapot -o "$tmp/t20raw.dps" --grid 20 --no-simplify --codec raw -q
+timeout 120 "$bin/dpbuild" teapot -o "$tmp/t20.dps" --grid 20 --no-simplify -q
+check "default codec dpq" bash -c "timeout 60 '$bin/dpinfo' '$tmp/t20.dps' --json | grep -q '\"codec\":\"dpq\"'"
 for c in dpq draco meshopt; do
-  "$bin/dpbuild" teapot -o "$tmp/t20$c.dps" --grid 20 --no-simplify --codec $c -q
-  "$bin/dpinfo" "$tmp/t20raw.dps" --compare "$tmp/t20$c.dps" --json > "$tmp/cmp.json"
+  timeout 120 "$bin/dpbuild" teapot -o "$tmp/t20$c.dps" --grid 20 --no-simplify --codec $c -q
+  timeout 120 "$bin/dpinfo" "$tmp/t20raw.dps" --compare "$tmp/t20$c.dps" --json > "$tmp/cmp.json"
   check "$c compare exit 0" test $? -eq 0
   check "$c position bound" awk "BEGIN{exit !($(json_field "$tmp/cmp.json" max_position_error) <= 1e-5)}"
   check "$c frame bound" awk "BEGIN{exit !($(json_field "$tmp/cmp.json" max_frame_degrees) <= 0.25)}"
@@ -87,23 +82,24 @@ for c in dpq draco meshopt; do
   check "$c all matched" test "$(json_field "$tmp/cmp.json" unmatched)" = 0
 done
 check "dpq smaller than a tenth of raw" test $(stat -c %s "$tmp/t20dpq.dps") -lt $(($(stat -c %s "$tmp/t20raw.dps") / 10))
-check "unknown codec refused" bash -c "! '$bin/dpbuild' teapot -o '$tmp/x.dps' --codec zip -q 2>/dev/null"
-"$bin/dpbuild" teapot -o "$tmp/warp.dps" --grid 8 --warp 7 -q
-"$bin/dpbuild" teapot -o "$tmp/plain8.dps" --grid 8 -q
-check "warped teapot verifies" bash -c "'$bin/dpinfo' '$tmp/warp.dps' --verify > /dev/null"
-check "warped teapot named" bash -c "'$bin/dpinfo' '$tmp/warp.dps' --json | grep -q teapot_warp7"
+expect_fail "unknown codec: exit 1, named" 1 "unknown_codec: unknown codec 'zip'" "$bin/dpbuild" teapot -o "$tmp/x.dps" --codec zip -q
+timeout 120 "$bin/dpbuild" teapot -o "$tmp/warp.dps" --grid 8 --warp 7 -q
+timeout 120 "$bin/dpbuild" teapot -o "$tmp/plain8.dps" --grid 8 -q
+check "warped teapot verifies" bash -c "timeout 60 '$bin/dpinfo' '$tmp/warp.dps' --verify > /dev/null"
+check "warped teapot named" bash -c "timeout 60 '$bin/dpinfo' '$tmp/warp.dps' --json | grep -q teapot_warp7"
 check "warp moves the model" bash -c "test \"\$('$bin/dpinfo' '$tmp/warp.dps' --json | grep -o 'bounds_min[^]]*')\" != \"\$('$bin/dpinfo' '$tmp/plain8.dps' --json | grep -o 'bounds_min[^]]*')\""
 # A store compared with one of other DPs is refused.
-check "compare mismatched stores fails" bash -c "! '$bin/dpinfo' '$tmp/t20raw.dps' --compare '$tmp/warp.dps' 2>/dev/null"
+expect_fail "compare mismatched stores: exit 1, named" 1 "do not hold the same chunks \(32 / 32 chunks, 12800 / 495 DPs\)" \
+  "$bin/dpinfo" "$tmp/t20raw.dps" --compare "$tmp/warp.dps"
 
 # Every built-in model builds and verifies.
 for m in teapot sphere8 geomdl_surface01; do
-  check "build $m" "$bin/dpbuild" "$m" -o "$tmp/$m.dps" --grid 16 -q
-  check "verify $m" bash -c "'$bin/dpinfo' '$tmp/$m.dps' --verify > /dev/null"
+  check "build $m" timeout 120 "$bin/dpbuild" "$m" -o "$tmp/$m.dps" --grid 16 -q
+  check "verify $m" bash -c "timeout 60 '$bin/dpinfo' '$tmp/$m.dps' --verify > /dev/null"
 done
 
 # --check: finite differences agree, frames orthonormal, no holes; and the report is in the JSON.
-"$bin/dpbuild" sphere8 -o "$tmp/check.dps" --grid 20 --check --json -q > "$tmp/check.json" 2> "$tmp/check.err"
+timeout 120 "$bin/dpbuild" sphere8 -o "$tmp/check.dps" --grid 20 --check --json -q > "$tmp/check.json" 2> "$tmp/check.err"
 check "dpbuild --check exit 0" test $? -eq 0
 check "--check reports on stderr" grep -q "worst curvature error" "$tmp/check.err"
 check "--check holes fraction 0" test "$(json_field "$tmp/check.json" holes_fraction)" = 0.0
@@ -112,7 +108,7 @@ check "--check curvature error below 1e-4" \
 check "--check orthonormality below 1e-6" \
   awk -v e="$(json_field "$tmp/check.json" worst_orthonormality_error)" 'BEGIN { exit !(e < 1e-6) }'
 # Too few DPs for the surface (delta far below the spacing): holes are found and the exit status says so.
-"$bin/dpbuild" sphere8 -o "$tmp/check2.dps" --grid 6 --delta 0.01 --no-simplify --check -q 2> "$tmp/check2.err"
+timeout 120 "$bin/dpbuild" sphere8 -o "$tmp/check2.dps" --grid 6 --delta 0.01 --no-simplify --check -q 2> "$tmp/check2.err"
 check "--check with holes exits 3" test $? -eq 3
 
 echo "$pass passed, $failures failed"
