@@ -15,8 +15,8 @@ trap cleanup EXIT
 . "$(dirname "$0")/../../scripts/lib/dpserve.sh"
 
 mkdir -p "$tmp/root"
-"$bin/dpbuild" teapot -o "$tmp/root/teapot.dps" --grid 30 -q
-"$bin/dpbuild" sphere8 -o "$tmp/root/sphere8.dps" --grid 10 -q
+timeout 120 "$bin/dpbuild" teapot -o "$tmp/root/teapot.dps" --grid 30 -q
+timeout 120 "$bin/dpbuild" sphere8 -o "$tmp/root/sphere8.dps" --grid 10 -q
 printf 'not a store' > "$tmp/root/broken.dps"
 
 check "dpserve starts" start_server "$bin" "$tmp/serve.log" --root "$tmp/root" --idle-timeout 5
@@ -27,7 +27,7 @@ check "dpfetch teapot" timeout 60 "$bin/dpfetch" "127.0.0.1:$port" teapot -o "$t
 check "teapot copy byte for byte" cmp -s "$tmp/copy.dps" "$tmp/root/teapot.dps"
 check "dpfetch sphere8" timeout 60 "$bin/dpfetch" "127.0.0.1:$port" sphere8 -o "$tmp/sphere.dps" -q
 check "sphere8 copy byte for byte" cmp -s "$tmp/sphere.dps" "$tmp/root/sphere8.dps"
-check "stats: first chunk time" test -n "$(json_number "$tmp/all.json" seconds_to_first_chunk)"
+check "stats: first chunk time" awk -v t="$(json_number "$tmp/all.json" seconds_to_first_chunk)" 'BEGIN { exit !(t != "" && t > 0) }'
 
 # A close-up of the front: less than the whole store before its view is done; then the back brings the rest.
 check "dpfetch close-up then back" timeout 60 "$bin/dpfetch" "127.0.0.1:$port" teapot --view front@0.2 --view back \
@@ -55,16 +55,14 @@ check "dpfetch builtin" timeout 60 "$bin/dpfetch" "127.0.0.1:$port" teapot -o "$
 check "builtin copy byte for byte" cmp -s "$tmp/builtin.dps" "$tmp/cache/teapot.dps"
 check "SIGINT exits 0" stop_server INT
 check "dpserve builtin restarts" start_server "$bin" "$tmp/again.log" --cache "$tmp/cache"
-check "cache reused" bash -c "! grep -q building '$tmp/again.log'"
+check "first start built the cache" grep -q building "$tmp/builtin.log"
+check "cache reused: nothing built ($(grep -c building "$tmp/again.log") lines)" test "$(grep -c building "$tmp/again.log")" = 0
 check "SIGTERM exits 0 again" stop_server TERM
 
 # Bad command lines.
-"$bin/dpserve" --root "$tmp/nowhere" --port 0 > /dev/null 2> "$tmp/err.txt"
-check "missing root exit 1" test $? -eq 1
-check "missing root named" grep -q "nowhere" "$tmp/err.txt"
-timeout 30 "$bin/dpfetch" "127.0.0.1:1" teapot -q 2> "$tmp/err.txt"
-check "no server exit 1" test $? -eq 1
-check "dpfetch bad endpoint" bash -c "! '$bin/dpfetch' nowhere teapot -q 2>/dev/null"
+expect_fail "missing root: exit 1, named" 1 "io: .*nowhere: cannot list" "$bin/dpserve" --root "$tmp/nowhere" --port 0
+expect_fail "no server: exit 1, named" 1 "cannot connect: Connection refused" "$bin/dpfetch" "127.0.0.1:1" teapot -q
+expect_fail "bad endpoint: exit 1, named" 1 "'nowhere' is not HOST:PORT" "$bin/dpfetch" nowhere teapot -q
 
 echo "dpserve: $pass passed, $failures failed"
 [ "$failures" -eq 0 ]

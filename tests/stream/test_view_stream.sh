@@ -17,15 +17,15 @@ trap cleanup EXIT
 size=320x240
 
 mkdir -p "$tmp/root"
-"$bin/dpbuild" teapot -o "$tmp/root/teapot.dps" --grid 30 -q
-chunks=$("$bin/dpinfo" "$tmp/root/teapot.dps" --json | json_field /dev/stdin chunks)
+timeout 120 "$bin/dpbuild" teapot -o "$tmp/root/teapot.dps" --grid 30 -q
+chunks=$(timeout 60 "$bin/dpinfo" "$tmp/root/teapot.dps" --json | json_field /dev/stdin chunks)
 check "dpserve starts" start_server "$bin" "$tmp/serve.log" --root "$tmp/root" --idle-timeout 10
 
 check "dpview --connect exit 0" timeout 60 "$bin/dpview" --connect "127.0.0.1:$port" --model teapot --headless \
   --size $size --out "$tmp/streamed.png" --stats "$tmp/streamed.json" --timeout 30
 check "dpview --store exit 0" timeout 60 "$bin/dpview" --store "$tmp/root/teapot.dps" --headless --size $size \
   --out "$tmp/local.png"
-"$bin/dpcompare" "$tmp/streamed.png" "$tmp/local.png" --json > "$tmp/cmp.json"
+timeout 120 "$bin/dpcompare" "$tmp/streamed.png" "$tmp/local.png" --json > "$tmp/cmp.json"
 # dpcompare reports a high finite PSNR (above 140 dB) for identical pixels, and max_abs_interior 0.
 check "streamed equals local: psnr $(json_field "$tmp/cmp.json" psnr_foreground)" \
   awk -v q="$(json_field "$tmp/cmp.json" psnr_foreground)" 'BEGIN { exit !(q > 140) }'
@@ -69,8 +69,8 @@ timeout 60 "$bin/dpview" --connect "127.0.0.1:$port" --model teapot --reconnect 
   --out "$tmp/x.png" 2> "$tmp/err.txt"
 check "reconnect to no server gives up at the timeout" test $? -eq 1
 check "timeout named" grep -q "no answer from" "$tmp/err.txt"
-check "bad endpoint named" bash -c "'$bin/dpview' --connect nowhere --model teapot --headless --out '$tmp/x.png' 2>&1 \
-  | grep -q 'HOST:PORT'"
+expect_fail "bad endpoint: exit 1, named" 1 "--connect must be HOST:PORT, got 'nowhere'" \
+  "$bin/dpview" --connect nowhere --model teapot --headless --out "$tmp/x.png"
 
 echo "dpview --connect: $pass passed, $failures failed"
 [ "$failures" -eq 0 ]
