@@ -32,16 +32,17 @@ stop_server() {
   server_pid=
   return $status
 }
-# freeze_when_pending PID PORT: SIGSTOPs the client PID once bytes from the server on PORT wait
-#   unread in its socket (its stream has begun and it has stopped reading: a client that never
-#   reads). Up to 500 tries, letting it run 2 ms between them; returns 1 (PID left running) if
-#   that never happened.
+# freeze_when_pending PID PORT [MIN_BYTES]: SIGSTOPs the client PID once at least MIN_BYTES
+#   (default 1) from the server on PORT wait unread in its socket (its stream has begun and it
+#   has stopped reading: a client that never reads; a MIN_BYTES above the Welcome and ModelInfo,
+#   a few KB, means chunk data is flowing). Up to 500 tries, letting it run 2 ms between them;
+#   returns 1 (PID left running) if that never happened.
 freeze_when_pending() {
-  local pid=$1 port=$2 pending
+  local pid=$1 port=$2 min=${3:-1} pending
   for _ in $(seq 1 500); do
     kill -STOP "$pid"
     pending=$(ss -tnpH state established "( dport = :$port )" | grep "pid=$pid," | awk '{s += $1} END {print s + 0}')
-    [ "$pending" -gt 0 ] && return 0
+    [ "$pending" -ge "$min" ] && return 0
     kill -CONT "$pid"
     sleep 0.002
   done

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Faults through the real binaries, loopback only, every loop bounded:
-#  - dpbuild SIGKILLed at random points while overwriting a store, and
+#  - dpbuild SIGKILLed at points spread over the measured write of a store, and
 #    writing into a full disk (ulimit -f, SIGXFSZ ignored so write() fails with
 #    EFBIG): the previous store stays intact under the final name;
 #  - a store damaged on disk before dpserve opens it: that chunk is refused
@@ -10,8 +10,9 @@
 #  - four clients that never read: another client still completes and the
 #    server's RSS stays bounded; one that never reads: 8 others complete within
 #    1.5x of their time without it (ratio of medians of 5 interleaved runs);
-#  - 1,000 connect/close cycles and 100 sessions opened and abandoned: the
-#    server's fd count returns to its baseline and its RSS stays bounded.
+#  - 1,000 connect/close cycles and 100 sessions abandoned mid-stream (counted
+#    in the server's log): the server's fd count returns to its baseline, its
+#    RSS stays bounded, and it still streams whole copies.
 set -u
 bin=$1
 tmp=$(mktemp -d)
@@ -35,36 +36,63 @@ DP_SERVER_LIFETIME=0
 kill_server() { stop_server KILL || true; }
 fds_of() { ls "/proc/$1/fd" | wc -l; }
 rss_kib_of() { awk '/^VmRSS:/ {print $2}' "/proc/$1/status"; }
+# Anonymous memory only: a leak grows it; the mapped store's pages (RssFile) come and go with what was sent.
+anon_kib_of() { awk '/^RssAnon:/ {print $2}' "/proc/$1/status"; }
 
 # ---- dpbuild killed while overwriting --------------------------------------
+# The new store is the raw, unsimplified teapot at grid 100 (about 20 MB), so its write (from
+# mkstemp to rename: while the temporary .m.dps.tmp.* exists) lasts about 0.1 to 0.25 s of a
+# 1.3 s build here (the fsync varies). A control build measures that window; then each of 10
+# builds is SIGKILLed k/20 of the window after its temporary appears (k = 0..9), so the kills
+# land in the write, the fsync and the rename, not in sampling; when a window comes out shorter
+# than the control's, the later kills land just after the rename. After each kill the final name must hold a whole
+# store, the old or the new one, that dpinfo --verify accepts.
 mkdir -p "$tmp/out"
-"$bin/dpbuild" sphere8 -o "$tmp/out/m.dps" --grid 10 -q
+new_build=(teapot --grid 100 --codec raw --no-simplify -q)
+timeout 120 "$bin/dpbuild" sphere8 -o "$tmp/out/m.dps" --grid 10 -q
 cp "$tmp/out/m.dps" "$tmp/old.dps"
-# The new build: a different, slower model, so a kill can land in sampling,
-# simplification, encoding or the write.
-"$bin/dpbuild" teapot -o "$tmp/new.dps" --grid 60 -q
-survived=0
-finished=0
-for i in $(seq 1 8); do
-  "$bin/dpbuild" teapot -o "$tmp/out/m.dps" --grid 60 -q &
-  pid=$!
-  # 0.1 to 1.5 s: the build takes about 1.2 s here, so kills land in every phase and some builds finish.
-  t=$(( (RANDOM % 15) + 1 ))
-  sleep "$((t / 10)).$((t % 10))"
-  kill -KILL "$pid" 2>/dev/null
-  wait "$pid" 2>/dev/null
-  cmp -s "$tmp/out/m.dps" "$tmp/new.dps" && finished=$((finished + 1))
-  # Whatever moment the kill hit, the final name holds a whole store: the old one or the finished new one.
-  if cmp -s "$tmp/out/m.dps" "$tmp/old.dps" || cmp -s "$tmp/out/m.dps" "$tmp/new.dps"; then
-    survived=$((survived + 1))
-  fi
+timeout 120 "$bin/dpbuild" "${new_build[@]}" -o "$tmp/new.dps"
+temporary() { compgen -G "$tmp/out/.m.dps.tmp.*" > /dev/null; }
+# wait_for_temporary PID: polls (busy, up to 60 s) until PID's temporary exists; 1 if PID ended first.
+wait_for_temporary() {
+  local start=$SECONDS
+  until temporary; do
+    kill -0 "$1" 2> /dev/null && [ $((SECONDS - start)) -lt 60 ] || return 1
+  done
+}
+timeout 120 "$bin/dpbuild" "${new_build[@]}" -o "$tmp/out/m.dps" &
+pid=$!
+window=
+if wait_for_temporary "$pid"; then
+  t0=$EPOCHREALTIME
+  while temporary && kill -0 "$pid" 2> /dev/null; do :; done
+  window=$(awk -v a="$t0" -v b="$EPOCHREALTIME" 'BEGIN { printf "%.3f", b - a }')
+fi
+wait "$pid"
+control_status=$?
+check "killed dpbuild: the control build finishes (status $control_status) with the new store" \
+  bash -c "test $control_status -eq 0 && cmp -s '$tmp/out/m.dps' '$tmp/new.dps'"
+check "killed dpbuild: write window measured ($window s)" test -n "$window"
+whole=0 verified=0 in_write=0 finished=0
+for k in $(seq 0 9); do
   cp "$tmp/old.dps" "$tmp/out/m.dps"
+  "$bin/dpbuild" "${new_build[@]}" -o "$tmp/out/m.dps" & # not under timeout: the SIGKILL must reach dpbuild
+  pid=$!
+  wait_for_temporary "$pid" && sleep "$(awk -v w="${window:-0}" -v k="$k" 'BEGIN { printf "%.4f", w * k / 20 }')"
+  kill -KILL "$pid" 2> /dev/null
+  wait "$pid" 2> /dev/null
+  temporary && in_write=$((in_write + 1)) # SIGKILL leaves the temporary of an unfinished write
+  rm -f "$tmp"/out/.m.dps.tmp.*
+  if cmp -s "$tmp/out/m.dps" "$tmp/new.dps"; then finished=$((finished + 1)); whole=$((whole + 1))
+  elif cmp -s "$tmp/out/m.dps" "$tmp/old.dps"; then whole=$((whole + 1)); fi
+  timeout 60 "$bin/dpinfo" "$tmp/out/m.dps" --verify > /dev/null && verified=$((verified + 1))
 done
-echo "killed dpbuild: $finished of 8 builds finished before the kill"
-check "killed dpbuild: final name always a whole store ($survived of 8)" test "$survived" -eq 8
-check "killed dpbuild: store verifies" bash -c "'$bin/dpinfo' '$tmp/out/m.dps' --verify > /dev/null"
-# SIGKILL leaves the temporary behind (nothing can remove it), never under the final name.
-rm -f "$tmp"/out/.m.dps.tmp.*
+echo "killed dpbuild: $in_write of 10 kills inside the write, $finished after the rename (window $window s)"
+check "killed dpbuild: final name always the old or the new store ($whole of 10)" test "$whole" -eq 10
+check "killed dpbuild: final name always verifies ($verified of 10)" test "$verified" -eq 10
+# Measured: 5 to 8 of 10 inside. k = 0..4 come at most 0.2 of the window in.
+check "killed dpbuild: at least 4 kills inside the write ($in_write)" test "$in_write" -ge 4
+cp "$tmp/old.dps" "$tmp/out/m.dps"
 
 # ---- full disk ---------------------------------------------------------------
 # 64 KiB file size limit: the raw teapot store (about 450 KB) does not fit.
@@ -76,8 +104,8 @@ check "full disk: no temporary left" test -z "$(ls -A "$tmp/out" | grep -v '^m.d
 
 # ---- a damaged store ----------------------------------------------------------
 mkdir -p "$tmp/root"
-"$bin/dpbuild" teapot -o "$tmp/root/teapot.dps" --grid 30 --codec raw -q
-"$bin/dpbuild" sphere8 -o "$tmp/root/sphere8.dps" --grid 10 -q
+timeout 120 "$bin/dpbuild" teapot -o "$tmp/root/teapot.dps" --grid 30 --codec raw -q
+timeout 120 "$bin/dpbuild" sphere8 -o "$tmp/root/sphere8.dps" --grid 10 -q
 cp "$tmp/root/teapot.dps" "$tmp/teapot.good"
 # Flip one byte in the middle of the file: inside some chunk's payload (payloads are nearly all of it).
 size=$(stat -c %s "$tmp/root/teapot.dps")
@@ -97,7 +125,7 @@ cp "$tmp/teapot.good" "$tmp/root/teapot.dps"
 # ---- dpserve killed mid-stream, restarted, --reconnect completes -------------
 # A store big enough (raw, ~36 MB) that it cannot all sit in loopback socket buffers.
 mkdir -p "$tmp/big"
-"$bin/dpbuild" teapot -o "$tmp/big/teapot.dps" --grid 135 --codec raw --no-simplify -q
+timeout 120 "$bin/dpbuild" teapot -o "$tmp/big/teapot.dps" --grid 135 --codec raw --no-simplify -q
 big_bytes=$(stat -c %s "$tmp/big/teapot.dps")
 check "restart: dpserve starts" start_server "$bin" "$tmp/r1.log" --root "$tmp/big"
 fixed_port=$port
@@ -163,34 +191,56 @@ check "slow client: ratio of medians '$slow_ratio' within 1.5" awk -v r="$slow_r
 kill_server
 
 # ---- connect/close cycles and abandoned sessions: no fd or memory leak -------
-check "leak: dpserve starts" start_server "$bin" "$tmp/leak.log" --root "$tmp/root" --idle-timeout 30
+# The abandoned sessions stream the 36 MB raw teapot (it cannot sit in loopback socket buffers):
+# each dpfetch is frozen once data waits in its socket (its stream has begun) and then SIGKILLed,
+# so the server sees it vanish mid-stream. The server's log line per session says how many
+# chunks it sent and why it ended: those are counted.
+mkdir -p "$tmp/leak"
+ln "$tmp/big/teapot.dps" "$tmp/leak/teapot.dps"
+cp "$tmp/root/sphere8.dps" "$tmp/leak/sphere8.dps"
+big_chunks=$(timeout 60 "$bin/dpinfo" "$tmp/leak/teapot.dps" --json | json_field /dev/stdin chunks)
+check "leak: dpserve starts" start_server "$bin" "$tmp/leak.log" --root "$tmp/leak" --idle-timeout 30
 timeout 60 "$bin/dpfetch" "127.0.0.1:$port" teapot -q # warm up: first session's allocations
 sleep 0.2
 fds_before=$(fds_of "$server_pid")
 rss_before=$(rss_kib_of "$server_pid")
+anon_before=$(anon_kib_of "$server_pid")
 for _ in $(seq 1 1000); do
   exec {sock}<>"/dev/tcp/127.0.0.1/$port" && exec {sock}<&-
 done
-# 100 sessions opened and abandoned mid-stream: dpfetch killed while it streams.
+abandoned_frozen=0
 for _ in $(seq 1 100); do
-  "$bin/dpfetch" "127.0.0.1:$port" teapot -q --timeout 10 &
+  "$bin/dpfetch" "127.0.0.1:$port" teapot -q --timeout 30 & # not under timeout: frozen by its pid
   p=$!
-  sleep 0.01
+  stalled=("$p")
+  # 64 KiB waiting: chunk data (the Welcome and ModelInfo are 2,381 bytes), so chunks are flowing.
+  freeze_when_pending "$p" "$port" 65536 && abandoned_frozen=$((abandoned_frozen + 1))
   kill -KILL "$p" 2>/dev/null
   wait "$p" 2>/dev/null
+  stalled=()
 done
-# Sessions end asynchronously: wait (bounded) for the server to close them.
-fds_after=
+# Sessions end asynchronously: wait (bounded) for the server to log all 1,101 and close their fds.
 for _ in $(seq 1 100); do
-  fds_after=$(fds_of "$server_pid")
-  [ "$fds_after" -le "$fds_before" ] && break
+  [ "$(grep -c 'ended:' "$tmp/leak.log")" -ge 1101 ] && [ "$(fds_of "$server_pid")" -le "$fds_before" ] && break
   sleep 0.1
 done
+fds_after=$(fds_of "$server_pid")
 rss_after=$(rss_kib_of "$server_pid")
-echo "leak: fds $fds_before -> $fds_after, RSS $rss_before -> $rss_after KiB"
+anon_after=$(anon_kib_of "$server_pid")
+# A teapot session abandoned mid-stream: some chunks sent, fewer than all, and not ended by the client's Bye.
+mid_stream=$(grep "model teapot chunks" "$tmp/leak.log" | grep -v "ended: client bye" |
+  awk -v n="$big_chunks" '{ for (i = 1; i < NF; ++i) if ($i == "chunks") c = $(i + 1); if (c > 0 && c < n) ++k } END { print k + 0 }')
+echo "leak: fds $fds_before -> $fds_after, RSS $rss_before -> $rss_after KiB (anonymous $anon_before -> $anon_after); $abandoned_frozen of 100 frozen with data waiting, $mid_stream abandoned mid-stream"
+check "leak: 100 clients frozen with data waiting before the kill ($abandoned_frozen)" test "$abandoned_frozen" -eq 100
+check "leak: the server logged 100 sessions abandoned mid-stream ($mid_stream)" test "$mid_stream" -eq 100
 check "leak: fds back to $fds_before (now $fds_after)" test "$fds_after" -le "$fds_before"
-check "leak: RSS grew by under 4 MiB ($rss_before -> $rss_after KiB)" test $((rss_after - rss_before)) -lt 4096
-check "leak: server still serves" timeout 60 "$bin/dpfetch" "127.0.0.1:$port" sphere8 -q
+# Measured: anonymous RSS +72 to +80 KiB (VmRSS +10 MiB: pages of the mapped 36 MB store).
+check "leak: anonymous RSS grew by under 4 MiB ($anon_before -> $anon_after KiB)" test $((anon_after - anon_before)) -lt 4096
+check "leak: server still up" kill -0 "$server_pid"
+check "leak: server still serves the teapot whole" timeout 60 "$bin/dpfetch" "127.0.0.1:$port" teapot -o "$tmp/leak.copy" -q
+check "leak: its copy equals the store" cmp -s "$tmp/leak.copy" "$tmp/leak/teapot.dps"
+check "leak: and sphere8" timeout 60 "$bin/dpfetch" "127.0.0.1:$port" sphere8 -o "$tmp/leak.s.dps" -q
+check "leak: its copy equals the store" cmp -s "$tmp/leak.s.dps" "$tmp/leak/sphere8.dps"
 kill_server
 
 echo "faults: $pass passed, $failures failed"
