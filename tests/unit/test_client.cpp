@@ -1,5 +1,6 @@
 // The renderer's GL-free parts: normal model and maps, splat radii, reference
 // tessellation, images and their comparison.
+#include "../lib/error_code.hpp"
 #include <dp/model_io.hpp>
 #include <dp/render/image.hpp>
 #include <dp/render/image_compare.hpp>
@@ -169,7 +170,8 @@ TEST(ImageCompare, PsnrOfAConstantOffsetAndHoles) {
   EXPECT_NEAR(h.value().holes, 10.0 / 1200.0, 1e-12);
   EXPECT_LT(h.value().ssim, 1.0);
   EXPECT_EQ(compare_images(solid(4, 4, 0), reference).error().code, ErrorCode::invalid_argument);
-  EXPECT_FALSE(compare_images(solid(40, 30, 0, 0), solid(40, 30, 0, 0)).ok()); // no interior
+  EXPECT_EQ(test::error_code(compare_images(solid(40, 30, 0, 0), solid(40, 30, 0, 0))), ErrorCode::invalid_argument)
+      << "no interior";
 }
 
 TEST(ImageCompare, NormalAngles) {

@@ -1,5 +1,6 @@
 // Chunk codecs: dpq meets its error bounds in every order, baselines meet the
 // same bounds, and every decoder refuses damaged payloads with a named error.
+#include "../lib/error_code.hpp"
 #include <dp/codec.hpp>
 #include <dp/codec_dpq.hpp>
 #include <dp/compare.hpp>
@@ -284,8 +285,11 @@ TEST(Decoders, TruncatedAndFlippedPayloadsAreRefusedOrValid) {
     expect_flips_decoded(codec, decoded, payload.size());
     // A wrong DP count is refused, never padded or cut.
     std::vector<DifferentialPoint> more(c.dps.size() + 1), fewer(c.dps.size() - 1);
-    EXPECT_FALSE(decode_chunk_payload(c.header, payload, more).ok());
-    EXPECT_FALSE(decode_chunk_payload(c.header, payload, fewer).ok());
+    // (raw has no count of its own: its length is too short for one more DP, too long for one fewer)
+    const bool raw = codec == Codec::raw;
+    EXPECT_EQ(test::error_code(decode_chunk_payload(c.header, payload, more)), raw ? ErrorCode::truncated : ErrorCode::corrupt);
+    EXPECT_EQ(test::error_code(decode_chunk_payload(c.header, payload, fewer)),
+              raw ? ErrorCode::out_of_range : ErrorCode::corrupt);
   }
 }
 
@@ -306,7 +310,7 @@ TEST(Decoders, DpqNamedErrors) {
   p = payload, p.push_back(0);
   EXPECT_EQ(code_of(p), ErrorCode::corrupt) << "trailing bytes";
   p = payload, p.resize(p.size() - 3);
-  EXPECT_NE(code_of(p), ErrorCode::ok);
+  EXPECT_EQ(code_of(p), ErrorCode::truncated);
   const float nan = std::numeric_limits<float>::quiet_NaN();
   p = payload, std::memcpy(p.data() + 12, &nan, 4);
   EXPECT_EQ(code_of(p), ErrorCode::non_finite);
@@ -400,7 +404,7 @@ TEST(Store, DpqStoreRoundTripAndHeaderParams) {
   // dpq parameters on a raw store are refused when writing.
   StoreContents raw = build_store_contents(s, "teapot", Codec::raw).value();
   raw.header.dpq = contents.header.dpq;
-  EXPECT_FALSE(serialize_store(raw).ok());
+  EXPECT_EQ(test::error_code(serialize_store(raw)), ErrorCode::invalid_argument);
 }
 
 } // namespace

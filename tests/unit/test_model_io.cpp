@@ -2,6 +2,7 @@
 // input gets one clear error naming the source and the line.
 #include "analytic_surfaces.hpp"
 
+#include "../lib/error_code.hpp"
 #include <dp/geometry.hpp>
 #include <dp/model_io.hpp>
 
@@ -85,7 +86,7 @@ TEST(Bpt, TruncatedTeapotNeverParsesPartially) {
     Result<Model> r = parse_bpt(std::string_view(text).substr(0, cut), "src");
     // Cutting inside a number can leave a valid shorter number, but the file
     // then lacks control points: only the whole file parses.
-    EXPECT_FALSE(r.ok()) << "cut at " << cut;
+    EXPECT_EQ(test::error_code(r), ErrorCode::parse) << "cut at " << cut << ": " << test::error_message(r);
   }
 }
 

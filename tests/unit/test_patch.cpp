@@ -2,6 +2,7 @@
 // derivatives against finite differences, the grid path against the point path.
 #include "analytic_surfaces.hpp"
 
+#include "../lib/error_code.hpp"
 #include <dp/patch.hpp>
 
 #include <glm/geometric.hpp>
@@ -101,18 +102,19 @@ TEST(Patch, RationalSphereIsExact) {
 
 TEST(Patch, InvalidInputsAreRejected) {
   const glm::dvec3 pts[4] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}};
-  EXPECT_FALSE(make_bezier_patch(0, 1, std::span(pts, 2)).ok());
-  EXPECT_FALSE(make_bezier_patch(1, 1, std::span(pts, 3)).ok());
+  using test::error_code;
+  EXPECT_EQ(error_code(make_bezier_patch(0, 1, std::span(pts, 2))), ErrorCode::invalid_argument); // degree 0
+  EXPECT_EQ(error_code(make_bezier_patch(1, 1, std::span(pts, 3))), ErrorCode::invalid_argument); // 3 of 4 points
   const double bad_w[4] = {1, -1, 1, 1};
-  EXPECT_FALSE(make_bezier_patch(1, 1, pts, bad_w).ok());
+  EXPECT_EQ(error_code(make_bezier_patch(1, 1, pts, bad_w)), ErrorCode::invalid_argument); // negative weight
   const glm::dvec3 nan_pts[4] = {{0, 0, 0}, {NAN, 0, 0}, {0, 1, 0}, {1, 1, 0}};
   Result<Patch> r = make_bezier_patch(1, 1, nan_pts);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::non_finite);
   // Decreasing knots, wrong knot count, multiplicity above degree + 1.
-  EXPECT_FALSE(make_bspline_patch(1, 1, 2, 2, {0, 1, 0, 1}, {0, 0, 1, 1}, pts).ok());
-  EXPECT_FALSE(make_bspline_patch(1, 1, 2, 2, {0, 0, 1}, {0, 0, 1, 1}, pts).ok());
-  EXPECT_FALSE(make_bspline_patch(1, 1, 2, 2, {0, 0, 0, 1}, {0, 0, 1, 1}, pts).ok());
+  EXPECT_EQ(error_code(make_bspline_patch(1, 1, 2, 2, {0, 1, 0, 1}, {0, 0, 1, 1}, pts)), ErrorCode::invalid_argument);
+  EXPECT_EQ(error_code(make_bspline_patch(1, 1, 2, 2, {0, 0, 1}, {0, 0, 1, 1}, pts)), ErrorCode::invalid_argument);
+  EXPECT_EQ(error_code(make_bspline_patch(1, 1, 2, 2, {0, 0, 0, 1}, {0, 0, 1, 1}, pts)), ErrorCode::invalid_argument);
 }
 
 } // namespace

@@ -2,6 +2,7 @@
 // at the witness density and at densities that share no points with it.
 #include "analytic_surfaces.hpp"
 
+#include "../lib/error_code.hpp"
 #include <dp/coverage.hpp>
 #include <dp/model_io.hpp>
 #include <dp/sampling.hpp>
@@ -113,10 +114,10 @@ TEST(Simplify, RejectsMismatchedInput) {
   SamplingParams sp;
   sp.grid = 8;
   const SampledModel s = sample_model(sphere, sp).value();
-  EXPECT_FALSE(simplify(teapot, s, SimplifyParams{}).ok());
+  EXPECT_EQ(test::error_code(simplify(teapot, s, SimplifyParams{})), ErrorCode::invalid_argument); // samples of another model
   SimplifyParams bad;
   bad.witness_density = 0;
-  EXPECT_FALSE(simplify(sphere, s, bad).ok());
+  EXPECT_EQ(test::error_code(simplify(sphere, s, bad)), ErrorCode::invalid_argument);
 }
 
 // The full-size teapot at the default settings (label `simplify`: too slow for the sanitizer pass).

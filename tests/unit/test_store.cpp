@@ -1,5 +1,6 @@
 // The .dps store: bit-exact round trip, and damage (flipped bytes, truncation,
 // bad headers) reported with an error that names the chunk, never a crash.
+#include "../lib/error_code.hpp"
 #include <dp/bytes.hpp>
 #include <dp/codec_raw.hpp>
 #include <dp/model_io.hpp>
@@ -138,7 +139,7 @@ TEST(Store, TruncatedFilesAreRefusedAtEveryLength) {
   }
   std::vector<std::uint8_t> longer = b.bytes;
   longer.push_back(0);
-  EXPECT_FALSE(StoreView::parse(longer, "mem").ok());
+  EXPECT_EQ(test::error_code(StoreView::parse(longer, "mem")), ErrorCode::corrupt) << "a trailing byte";
 }
 
 TEST(Store, NotAStoreAndWrongVersion) {
