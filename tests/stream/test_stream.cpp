@@ -181,13 +181,18 @@ TEST(Stream, CloseUpSendsOnlyWhatItSeesThenALaterViewBringsTheRest) {
     EXPECT_FALSE(box_outside_frustum(frustum, lo, hi)) << "chunk " << c.chunk;
     EXPECT_FALSE(cone_faces_away(lo, hi, glm::dvec3(c.info.cone_axis), c.info.cone_cos, close_up.camera.eye));
   }
-  // Nothing more arrives while the view stays.
-  std::this_thread::sleep_for(100ms);
+  // Nothing more arrives while the view stays: the same view again is answered by its ViewDone
+  // with no chunk before it (one ordered connection, so a chunk sent would come first). A sleep
+  // here could pass on a server that was merely slow.
+  r.send_view(view_of("front@0.2", r.model_info()->header, 2, false));
+  ASSERT_TRUE(wait_until([&] { return r.stats().views_done.size() == 2; })) << r.error();
+  EXPECT_EQ(r.stats().views_done[1].sequence, 2u);
+  EXPECT_EQ(r.stats().views_done[1].chunks_held, first.chunks_held);
   EXPECT_TRUE(r.chunks().take().empty());
   EXPECT_EQ(r.state(), net::ReceiverState::streaming);
 
   // Turning to the back, prefetching the rest, completes the model, each chunk once.
-  r.send_view(view_of("back", r.model_info()->header, 2, true));
+  r.send_view(view_of("back", r.model_info()->header, 3, true));
   ASSERT_TRUE(wait_until([&] {
     for (net::ReceivedChunk& c : r.chunks().take()) chunks.push_back(std::move(c));
     return r.state() == net::ReceiverState::complete;
