@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstdlib>
 
 namespace dp {
@@ -55,14 +56,24 @@ void expect_no_holes(const Model& model, const Outcome& o, const char* what) {
 
 Model single(const Patch& p) { return Model{"patch", {p}}; }
 
+// Measured at grid 24 (576 DPs): sphere keeps 48, torus 151, cylinder 37,
+// saddle 44, plane 33. Bound: at most 1.25x that (a simplification that
+// stopped early fails), and no holes (one that removed too much fails).
 TEST(Simplify, AnalyticSurfacesLoseDpsButNoSurface) {
-  const std::pair<const char*, Model> models[] = {
-      {"sphere", single(test::sphere(1.0))},   {"torus", single(test::torus(3.0, 1.0))},
-      {"cylinder", single(test::cylinder(1.0, 3.0))}, {"saddle", single(test::saddle())},
-      {"plane", single(test::plane())}};
-  for (const auto& [name, model] : models) {
+  struct Case {
+    const char* name;
+    Model model;
+    std::size_t measured_kept;
+  };
+  const Case cases[] = {{"sphere", single(test::sphere(1.0)), 48},
+                        {"torus", single(test::torus(3.0, 1.0)), 151},
+                        {"cylinder", single(test::cylinder(1.0, 3.0)), 37},
+                        {"saddle", single(test::saddle()), 44},
+                        {"plane", single(test::plane()), 33}};
+  for (const auto& [name, model, measured_kept] : cases) {
     const Outcome o = run(model, 24);
-    EXPECT_LT(o.kept.dps.size() * 2, o.sampled.dps.size()) << name << " should at least halve";
+    std::printf("%s: %zu of %zu kept\n", name, o.kept.dps.size(), o.sampled.dps.size());
+    EXPECT_LE(o.kept.dps.size(), measured_kept * 5 / 4) << name;
     EXPECT_GT(o.kept.dps.size(), 0u);
     EXPECT_EQ(o.result.kept.size() + o.result.prune_order.size(), o.sampled.dps.size());
     for (const DifferentialPoint& dp : o.kept.dps) ASSERT_TRUE(is_finite(dp)) << name;
@@ -78,7 +89,8 @@ TEST(Simplify, PlaneIsLimitedByDeltaAndTerminates) {
     EXPECT_EQ(dp.k_u, 0.0f);
     EXPECT_FLOAT_EQ(dp.lambda_u, 0.75f);
   }
-  EXPECT_LE(o.kept.dps.size(), 200u);
+  std::printf("plane: %zu of %zu kept\n", o.kept.dps.size(), o.sampled.dps.size());
+  EXPECT_LE(o.kept.dps.size(), 29u); // measured 23 of 1600; 1.25x
   expect_no_holes(model, o, "plane");
 }
 
@@ -87,7 +99,8 @@ TEST(Simplify, DegenerateTeapotPatches) {
   Model poles{"poles", {}};
   for (int p : {20, 21, 22, 23, 28, 29, 30, 31}) poles.patches.push_back(teapot.patches[std::size_t(p)]);
   const Outcome o = run(poles, 30);
-  EXPECT_LT(o.kept.dps.size() * 3, o.sampled.dps.size());
+  std::printf("poles: %zu of %zu kept\n", o.kept.dps.size(), o.sampled.dps.size());
+  EXPECT_LE(o.kept.dps.size(), 1733u); // measured 1386 of 7200; 1.25x
   for (const DifferentialPoint& dp : o.kept.dps) ASSERT_TRUE(is_finite(dp));
   expect_no_holes(poles, o, "teapot pole patches");
 }
@@ -96,7 +109,9 @@ TEST(Simplify, TeapotAcrossPatchBordersBeatsWithinPatches) {
   const Model teapot = builtin_model("teapot").value();
   const Outcome across = run(teapot, 24, 0.0, true);
   const Outcome within = run(teapot, 24, 0.0, false);
-  EXPECT_LT(across.kept.dps.size(), within.kept.dps.size());
+  std::printf("across %zu, within %zu of %zu\n", across.kept.dps.size(), within.kept.dps.size(), across.sampled.dps.size());
+  // Measured 2389 across, 2648 within (of 18432): across keeps at most 95% of within.
+  EXPECT_LE(across.kept.dps.size() * 100, within.kept.dps.size() * 95);
   expect_no_holes(teapot, across, "teapot across");
   expect_no_holes(teapot, within, "teapot within");
 }
@@ -127,7 +142,9 @@ TEST(SimplifyTeapot, Grid70DefaultsReduceBeyondThePaperWithZeroHoles) {
   const Outcome o = run(teapot, 70);
   EXPECT_EQ(o.sampled.dps.size(), 156800u);
   // The paper: 156,800 -> 25,713 (6.1x).
+  std::printf("teapot grid 70: %zu of %zu kept\n", o.kept.dps.size(), o.sampled.dps.size());
   EXPECT_GT(double(o.sampled.dps.size()) / double(o.kept.dps.size()), 6.1);
+  EXPECT_LE(o.kept.dps.size(), 15715u); // measured 12,572 (12.5x); 1.25x
   expect_no_holes(teapot, o, "teapot grid 70");
 }
 
