@@ -190,16 +190,6 @@ TEST(Dpq, HalfWidthsRecomputedAndColoursFromPalette) {
   EXPECT_EQ(clipped, out.size()) << "eps " << eps << " delta " << delta;
 }
 
-// half_width on hand values: eps 0.02 gives a = sqrt(0.0396) = 0.198997487...
-TEST(Geometry, HalfWidthHandValues) {
-  EXPECT_FLOAT_EQ(half_width(0.0f, 0.02, 0.1), 0.1f);            // flat: delta
-  EXPECT_FLOAT_EQ(half_width(1.0f, 0.02, 0.1), 0.1f);            // a / |k| = 0.199 > delta
-  EXPECT_FLOAT_EQ(half_width(10.0f, 0.02, 0.1), 0.0198997487f);  // a / 10
-  EXPECT_FLOAT_EQ(half_width(-10.0f, 0.02, 0.1), 0.0198997487f); // the sign does not matter
-  EXPECT_FLOAT_EQ(half_width(1e30f, 0.02, 0.1), 1.98997487e-31f);
-  EXPECT_FLOAT_EQ(half_width(2.0f, 1.0, 5.0), 0.5f);             // eps 1: a = 1
-}
-
 TEST(Dpq, FlatAndZeroCurvatureAndEmptyChunks) {
   Chunk c = sample_chunk(builtin_model("teapot").value(), 6, Codec::dpq);
   for (DifferentialPoint& dp : c.dps) dp.k_u = dp.k_v = 0.0f;

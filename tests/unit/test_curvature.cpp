@@ -150,7 +150,11 @@ TEST(Curvature, HalfWidths) {
   EXPECT_FLOAT_EQ(half_width(-4.0f, eps, delta), float(a / 4.0));
   EXPECT_FLOAT_EQ(half_width(4.0f, eps, delta), float(a / 4.0));
   EXPECT_FLOAT_EQ(half_width(1e-30f, eps, delta), 0.5f);
-  EXPECT_TRUE(std::isfinite(half_width(1e30f, eps, delta)));
+  EXPECT_FLOAT_EQ(half_width(1e30f, eps, delta), float(a / 1e30)); // finite, and the formula's value
+  // Hand values: eps 0.02 gives a = sqrt(0.0396) = 0.198997487...; eps 1 gives a = 1.
+  EXPECT_FLOAT_EQ(half_width(1.0f, 0.02, 0.1), 0.1f); // a / |k| = 0.199 > delta
+  EXPECT_FLOAT_EQ(half_width(10.0f, 0.02, 0.1), 0.0198997487f);
+  EXPECT_FLOAT_EQ(half_width(2.0f, 1.0, 5.0), 0.5f);
 }
 
 } // namespace
