@@ -1,6 +1,10 @@
 // Headless render tests on whatever OpenGL 4.5 the machine has (llvmpipe in CI):
 // DP renders against the exact reference surface of the same camera.
-// Thresholds come from measurement on llvmpipe with a margin (see each test).
+// Thresholds come from measurement on llvmpipe with a margin (see each test),
+// set so that the nearest wrong path fails them: each test's acceptance is a
+// Bound checked by accepts(), and a RenderMutation test draws that wrong path
+// (ellipse or rect splats on the same samples, a coarsely coded store) and
+// asserts the same Bound rejects it.
 #include "../lib/random_model.hpp"
 #include <dp/model_io.hpp>
 #include <dp/render/gl_context.hpp>

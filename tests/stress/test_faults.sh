@@ -41,12 +41,12 @@ anon_kib_of() { awk '/^RssAnon:/ {print $2}' "/proc/$1/status"; }
 
 # ---- dpbuild killed while overwriting --------------------------------------
 # The new store is the raw, unsimplified teapot at grid 100 (about 20 MB), so its write (from
-# mkstemp to rename: while the temporary .m.dps.tmp.* exists) lasts about 0.1 to 0.25 s of a
-# 1.3 s build here (the fsync varies). A control build measures that window; then each of 10
-# builds is SIGKILLed k/20 of the window after its temporary appears (k = 0..9), so the kills
-# land in the write, the fsync and the rename, not in sampling; when a window comes out shorter
-# than the control's, the later kills land just after the rename. After each kill the final name must hold a whole
-# store, the old or the new one, that dpinfo --verify accepts.
+# mkstemp to rename: while the temporary .m.dps.tmp.* exists) lasts about 0.07 to 0.25 s of a
+# 1.3 s build here (the fsync varies). A control build measures that window; then each build is
+# SIGKILLed k/20 of the window after its temporary appears (k = 0..9, repeated), so the kills land
+# in the write, the fsync and the rename, not in sampling; when a window comes out shorter than
+# the control's, the later kills land just after the rename. After each kill the final name must
+# hold a whole store, the old or the new one, that dpinfo --verify accepts.
 mkdir -p "$tmp/out"
 new_build=(teapot --grid 100 --codec raw --no-simplify -q)
 timeout 120 "$bin/dpbuild" sphere8 -o "$tmp/out/m.dps" --grid 10 -q
@@ -73,12 +73,16 @@ control_status=$?
 check "killed dpbuild: the control build finishes (status $control_status) with the new store" \
   bash -c "test $control_status -eq 0 && cmp -s '$tmp/out/m.dps' '$tmp/new.dps'"
 check "killed dpbuild: write window measured ($window s)" test -n "$window"
-whole=0 verified=0 in_write=0 finished=0
-for k in $(seq 0 9); do
+# The window varies 2-3x from build to build (the fsync), so builds go on, up to 30, until 6 kills
+# have landed inside the write (10 builds at least).
+builds=0 whole=0 verified=0 in_write=0 finished=0
+for k in $(seq 0 29); do
+  [ "$builds" -ge 10 ] && [ "$in_write" -ge 6 ] && break
+  builds=$((builds + 1))
   cp "$tmp/old.dps" "$tmp/out/m.dps"
   "$bin/dpbuild" "${new_build[@]}" -o "$tmp/out/m.dps" & # not under timeout: the SIGKILL must reach dpbuild
   pid=$!
-  wait_for_temporary "$pid" && sleep "$(awk -v w="${window:-0}" -v k="$k" 'BEGIN { printf "%.4f", w * k / 20 }')"
+  wait_for_temporary "$pid" && sleep "$(awk -v w="${window:-0}" -v k="$((k % 10))" 'BEGIN { printf "%.4f", w * k / 20 }')"
   kill -KILL "$pid" 2> /dev/null
   wait "$pid" 2> /dev/null
   temporary && in_write=$((in_write + 1)) # SIGKILL leaves the temporary of an unfinished write
@@ -87,11 +91,11 @@ for k in $(seq 0 9); do
   elif cmp -s "$tmp/out/m.dps" "$tmp/old.dps"; then whole=$((whole + 1)); fi
   timeout 60 "$bin/dpinfo" "$tmp/out/m.dps" --verify > /dev/null && verified=$((verified + 1))
 done
-echo "killed dpbuild: $in_write of 10 kills inside the write, $finished after the rename (window $window s)"
-check "killed dpbuild: final name always the old or the new store ($whole of 10)" test "$whole" -eq 10
-check "killed dpbuild: final name always verifies ($verified of 10)" test "$verified" -eq 10
-# Measured: 5 to 8 of 10 inside. k = 0..4 come at most 0.2 of the window in.
-check "killed dpbuild: at least 4 kills inside the write ($in_write)" test "$in_write" -ge 4
+echo "killed dpbuild: $in_write of $builds kills inside the write, $finished after the rename (control window $window s)"
+check "killed dpbuild: final name always the old or the new store ($whole of $builds)" test "$whole" -eq "$builds"
+check "killed dpbuild: final name always verifies ($verified of $builds)" test "$verified" -eq "$builds"
+# Measured: 3 to 10 of the first 10 inside (the k = 0 kills nearly always are).
+check "killed dpbuild: 6 kills inside the write within 30 builds ($in_write of $builds)" test "$in_write" -ge 6
 cp "$tmp/old.dps" "$tmp/out/m.dps"
 
 # ---- full disk ---------------------------------------------------------------
