@@ -100,7 +100,7 @@ cp "$tmp/old.dps" "$tmp/out/m.dps"
 
 # ---- full disk ---------------------------------------------------------------
 # 64 KiB file size limit: the raw teapot store (about 450 KB) does not fit.
-bash -c "trap '' XFSZ; ulimit -f 64; exec '$bin/dpbuild' teapot -o '$tmp/out/m.dps' --grid 40 --codec raw -q" 2> "$tmp/full.err"
+timeout 120 bash -c "trap '' XFSZ; ulimit -f 64; exec '$bin/dpbuild' teapot -o '$tmp/out/m.dps' --grid 40 --codec raw -q" 2> "$tmp/full.err"
 check "full disk: exit 1" test $? -eq 1
 check "full disk: error names the file" grep -q "m.dps: write failed" "$tmp/full.err"
 check "full disk: previous store intact" cmp -s "$tmp/out/m.dps" "$tmp/old.dps"
@@ -133,7 +133,7 @@ timeout 120 "$bin/dpbuild" teapot -o "$tmp/big/teapot.dps" --grid 135 --codec ra
 big_bytes=$(stat -c %s "$tmp/big/teapot.dps")
 check "restart: dpserve starts" start_server "$bin" "$tmp/r1.log" --root "$tmp/big"
 fixed_port=$port
-"$bin/dpfetch" "127.0.0.1:$fixed_port" teapot -o "$tmp/big.copy" --reconnect --timeout 60 -q 2> "$tmp/fetch.err" &
+"$bin/dpfetch" "127.0.0.1:$fixed_port" teapot -o "$tmp/big.copy" --reconnect --timeout 60 -q 2> "$tmp/fetch.err" & # not under timeout: frozen by its pid (--timeout bounds it)
 fetch_pid=$!
 # Freeze the client while data is waiting in its socket (so the stream has
 # begun) and the server has not logged the session's end (so it has not
@@ -166,7 +166,7 @@ rss_idle=$(rss_kib_of "$server_pid")
 stalled=()
 frozen=0
 for _ in 1 2 3 4; do
-  "$bin/dpfetch" "127.0.0.1:$fixed_port" teapot --timeout 60 -q &
+  "$bin/dpfetch" "127.0.0.1:$fixed_port" teapot --timeout 60 -q & # not under timeout: frozen by its pid
   p=$!
   stalled+=("$p")
   freeze_when_pending "$p" "$fixed_port" && frozen=$((frozen + 1))
