@@ -72,8 +72,8 @@ glm::vec3 turned(const glm::vec3& v, const glm::dvec3& axis, double degrees) {
   return glm::vec3(x * std::cos(a) + glm::cross(axis, x) * std::sin(a) + axis * glm::dot(axis, x) * (1 - std::cos(a)));
 }
 
-// compare_dps on one perturbation of a teapot chunk (100 DPs, spacing about
-// 0.05): `change` edits the reference copy and the other copy.
+// compare_dps on one perturbation of a teapot chunk (patch 5 at grid 10, 100
+// DPs): `change` edits the reference copy and the other copy.
 template <class Change> CompareStats compare_after(Change change, double floor = 1e-3) {
   const Chunk c = sample_chunk(builtin_model("teapot").value(), 10, Codec::raw);
   std::vector<DifferentialPoint> reference = c.dps, other = c.dps;
