@@ -182,13 +182,18 @@ TEST(Stream, CloseUpSendsOnlyWhatItSeesThenALaterViewBringsTheRest) {
     EXPECT_FALSE(box_outside_frustum(frustum, lo, hi)) << "chunk " << c.chunk;
     EXPECT_FALSE(cone_faces_away(lo, hi, glm::dvec3(c.info.cone_axis), c.info.cone_cos, close_up.camera.eye));
   }
-  // Nothing more arrives while the view stays.
-  std::this_thread::sleep_for(100ms);
+  // Nothing more arrives while the view stays: the same view again is answered by its ViewDone
+  // with no chunk before it (one ordered connection, so a chunk sent would come first). A sleep
+  // here could pass on a server that was merely slow.
+  r.send_view(view_of("front@0.2", r.model_info()->header, 2, false));
+  ASSERT_TRUE(wait_until([&] { return r.stats().views_done.size() == 2; })) << r.error();
+  EXPECT_EQ(r.stats().views_done[1].sequence, 2u);
+  EXPECT_EQ(r.stats().views_done[1].chunks_held, first.chunks_held);
   EXPECT_TRUE(r.chunks().take().empty());
   EXPECT_EQ(r.state(), net::ReceiverState::streaming);
 
   // Turning to the back, prefetching the rest, completes the model, each chunk once.
-  r.send_view(view_of("back", r.model_info()->header, 2, true));
+  r.send_view(view_of("back", r.model_info()->header, 3, true));
   ASSERT_TRUE(wait_until([&] {
     for (net::ReceivedChunk& c : r.chunks().take()) chunks.push_back(std::move(c));
     return r.state() == net::ReceiverState::complete;
@@ -453,7 +458,12 @@ TEST(Stream, DamagedChunkIsRefusedAndTheRestStreams) {
       ASSERT_TRUE(wait_until([&] { return r.model_info().has_value() || r.state() == net::ReceiverState::failed; }))
           << r.error();
       ASSERT_TRUE(r.model_info().has_value()) << r.error();
-      r.send_view(view_of("three-quarter", r.model_info()->header, 1, true));
+      const View view = view_of("three-quarter", r.model_info()->header, 1, true);
+      // The view needs the damaged chunk (in the frustum, facing the eye), so ViewDone waits on its refusal.
+      const glm::dvec3 lo(info.bounds_min), hi(info.bounds_max);
+      ASSERT_FALSE(box_outside_frustum(make_frustum(view.camera), lo, hi));
+      ASSERT_FALSE(cone_faces_away(lo, hi, glm::dvec3(info.cone_axis), info.cone_cos, view.camera.eye));
+      r.send_view(view);
       std::vector<bool> seen(original.view().chunks().size(), false);
       // ViewDone still comes: the damaged chunk was handed out (and refused), not left waiting.
       EXPECT_TRUE(wait_until([&] {
@@ -462,6 +472,12 @@ TEST(Stream, DamagedChunkIsRefusedAndTheRestStreams) {
                server.log.count_containing("not sent") == std::size_t(session);
       })) << server.log.joined();
       for (net::ReceivedChunk& c : r.chunks().take()) seen[c.chunk] = true;
+      ASSERT_TRUE(wait_until([&] { return !r.stats().views_done.empty(); })) << "no ViewDone: " << r.error();
+      const net::ViewDoneRecord done = r.stats().views_done.front();
+      EXPECT_EQ(done.sequence, 1u);
+      EXPECT_GT(done.chunks_held, 0u); // the needed chunks (ViewDone comes before the prefetched rest)
+      EXPECT_LE(done.chunks_held, seen.size() - 1);
+      EXPECT_EQ(r.stats().views_done.size(), 1u);
       EXPECT_FALSE(seen[damaged]);
       EXPECT_EQ(std::count(seen.begin(), seen.end(), true), std::ptrdiff_t(seen.size() - 1));
       EXPECT_NE(r.state(), net::ReceiverState::failed) << r.error();
