@@ -66,6 +66,11 @@ slow_client_runs() {
         freeze_when_pending "$frozen_pid" "$port" || status=1
       fi
       timeout 150 "$bin/dpfetch" "127.0.0.1:$port" "$model" --clients 8 --timeout 120 --stats "$dir/slow.json" -q || status=1
+      # The 8 completed while the frozen one stayed stopped (state T): the server never waited on it.
+      if [ -n "$frozen_pid" ] && [ "$(ps -o stat= -p "$frozen_pid" | cut -c1)" != T ]; then
+        echo "slow_client_runs: the frozen client was not stopped throughout run $r" >&2
+        status=1
+      fi
       echo "$r $frozen $(sed -n 's/.*"seconds_to_complete_median": *\([0-9.e+-]*\).*/\1/p' "$dir/slow.json")" \
         "$(awk '$1 == "VmRSS:" {print $2}' "/proc/$server_pid/status")"
       if [ -n "$frozen_pid" ]; then

@@ -90,6 +90,6 @@ froz = [float(r[2]) for r in slow if r[1] == "1"]
 print(f"slow client: 8 clients fetching a {int(big):,}-byte store, median completion per run")
 print(f"  without a frozen client: {' '.join(f'{x:.3f}' for x in base)} s, median {statistics.median(base):.3f} s")
 print(f"  with one frozen client:  {' '.join(f'{x:.3f}' for x in froz)} s, median {statistics.median(froz):.3f} s")
-print(f"  ratio of medians {statistics.median(froz) / statistics.median(base):.2f} (issue: within 1.5)")
+print(f"  ratio of medians {statistics.median(froz) / statistics.median(base):.2f} (the issue asked for at most 1.5)")
 print(f"  server RSS {rss_idle} KiB idle, at most {max(int(r[3]) for r in slow if r[1] == '1')} KiB with the frozen client")
 PY
