@@ -4,9 +4,10 @@ add_library(dp_server STATIC
   catalog.cpp chunk_scheduler.cpp connection.cpp connection_manager.cpp request_handler.cpp server.cpp
   session_machine.cpp)
 target_include_directories(dp_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-# The catalog builds a missing store from a built-in model (dp::builder).
-target_link_libraries(dp_server PUBLIC dp_protocol dp_builder asio)
+# Stores and the protocol only: no surface evaluator, no codec, no Draco.
+target_link_libraries(dp_server PUBLIC dp_protocol asio)
 
-add_executable(dpserve main.cpp)
-target_link_libraries(dpserve PRIVATE dp_server CLI11::CLI11)
+# The program adds the built-in teapot's catalog, which builds its store with dp::builder.
+add_executable(dpserve main.cpp builtin_teapot.cpp)
+target_link_libraries(dpserve PRIVATE dp_server dp_builder CLI11::CLI11)
 dp_install(dpserve)

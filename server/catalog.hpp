@@ -46,7 +46,8 @@ public:
   // Every regular *.dps file directly in `root`. Stores that fail to open and
   // duplicate model names are logged and skipped; no usable store is an error.
   static Result<Catalog> open_root(const std::string& root, const Log& log);
-  // The built-in teapot, its store built into `cache_dir` on first use.
+  // The built-in teapot, its store built into `cache_dir` on first use as
+  // `dpbuild teapot` builds it (builtin_teapot.cpp: links dp::builder).
   static Result<Catalog> builtin_teapot(const std::string& cache_dir, const Log& log);
   // An already opened store (for tests and tools).
   static Result<Catalog> from_stores(std::vector<std::pair<std::string, Store>> stores, const Log& log);

@@ -41,7 +41,7 @@ set_tests_properties(cli.readme_figures PROPERTIES LABELS cli TIMEOUT 120)
 # Server and receiver end to end over loopback (in-process, bounded in time).
 file(GLOB stream_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stream/*.cpp)
 add_executable(dp_stream_tests ${stream_sources})
-target_link_libraries(dp_stream_tests PRIVATE dp_server dp_net GTest::gtest_main)
+target_link_libraries(dp_stream_tests PRIVATE dp_server dp_net dp_builder GTest::gtest_main)
 gtest_discover_tests(dp_stream_tests PROPERTIES LABELS stream TIMEOUT 60 DISCOVERY_TIMEOUT 60)
 add_test(NAME stream.dpserve COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stream/test_dpserve.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(stream.dpserve PROPERTIES LABELS stream TIMEOUT 300)

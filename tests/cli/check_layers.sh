@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The libraries depend on each other one way (lib/CMakeLists.txt): every
-# <dp/X.hpp> a library, the protocol or the server includes must belong to
-# itself or to a library below it. Fails naming the file and the header.
+# <dp/X.hpp> a library, the protocol or the server library includes must
+# belong to itself or to a library below it. Fails naming the file and the header.
 #   check_layers.sh SOURCE_DIR
 set -u
 src=$1
@@ -14,6 +14,7 @@ declare -A below=(
   [codec]="core store codec"
   [builder]="core surface simplify store codec builder"
   [protocol]="core store protocol"
+  [server]="core store protocol"
 )
 # owner HEADER: the library whose include/dp/ holds it.
 owner() {
@@ -32,13 +33,16 @@ layer_ok() {
         ok=1
       fi
     done < <(sed -n 's/^#include <dp\/\([a-z_/]*\.hpp\)>.*/\1/p' "$f")
-  done < <(find "$dir" -name '*.[ch]pp')
+  done < <(find "$dir" -name '*.[ch]pp' ! -name builtin_teapot.cpp ! -name main.cpp)
   return $ok
 }
 for layer in core surface simplify store codec builder; do
   check "lib/$layer includes only ${below[$layer]}" layer_ok "$layer" "$src/lib/$layer"
 done
 check "protocol includes only ${below[protocol]}" layer_ok protocol "$src/protocol"
+# The server library (all of server/ but the program's main.cpp and the built-in
+# teapot's catalog, which builds a store) serves stores without evaluating surfaces.
+[ -d "$src/server" ] && check "server (dp_server) includes only ${below[server]}" layer_ok server "$src/server"
 # The check itself (skipped in that nested run): a header of a higher layer is caught.
 if [ -z "${DP_LAYERS_SELF_TEST:-}" ]; then
   tmp=$(mktemp -d)
