@@ -93,7 +93,7 @@ headline() {
   case "$1" in
   "DPs sampled / stored")
     echo "exact $sampled"; echo "exact $dps"; echo "exact $(div "$sampled" "$dps" %.1f)"
-    echo "exact 25713" ;; # the paper's count (Kalaiah & Varshney, section 10 of ../shared/dp-method.md)
+    echo "exact 25713" ;; # the paper's count (Kalaiah & Varshney, section 10 of docs/dp-method.md)
   "points of the true surface left uncovered")
     echo "exact $(json holes.json holes_uncovered)"; echo "exact $(json holes.json holes_samples)" ;;
   "store size")

@@ -22,7 +22,7 @@ namespace {
 TEST(NormalModel, SphereNormalsTiltAwayFromTheCentre) {
   // Outward sphere of radius 2: k_u = k_v = -1/2, rho = 1. At tangent offset u
   // along dir_u the true normal tilts toward +dir_u by asin(u / R); the model
-  // (first order along the arc) tilts by atan(asin(u / R)) (dp-method.md, section 11).
+  // (first order along the arc) tilts by atan(asin(u / R)) (docs/dp-method.md, section 11).
   const double R = 2.0, k = -1.0 / R;
   for (double u : {0.05, 0.2, 0.4}) {
     const glm::dvec3 n = map_normal(k * u, 0.0, 1.0);

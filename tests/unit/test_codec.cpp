@@ -176,7 +176,7 @@ TEST(Dpq, HalfWidthsRecomputedAndColoursFromPalette) {
   CompareStats st;
   compare_dps(c.dps, out, 1e-3 / diagonal(c.header), st);
   EXPECT_EQ(st.colour_mismatches, 0u);
-  // lambda = min(delta, sqrt(2 eps - eps^2) / |k|) (dp-method.md, section 4), in double here.
+  // lambda = min(delta, sqrt(2 eps - eps^2) / |k|) (docs/dp-method.md, section 4), in double here.
   const double eps = c.header.epsilon, delta = c.header.delta, a = std::sqrt(2 * eps - eps * eps);
   const auto expected = [&](float k) { return std::min(delta, a / std::fabs(double(k))); };
   std::size_t clipped = 0;

@@ -13,7 +13,7 @@
 namespace dp {
 namespace {
 
-// Dissimilarity of two DPs (dp-method.md section 8): curvature values
+// Dissimilarity of two DPs (docs/dp-method.md section 8): curvature values
 // relative to their size, principal directions (as lines, switched off near
 // umbilics where they are noise), and normals.
 double dissimilarity(const DifferentialPoint& p, const DifferentialPoint& q, double k0) {

@@ -4,7 +4,7 @@
 // (e1 along the longer partial, e2 = n x e1), where it is a symmetric 2x2
 // matrix; its closed-form eigen-decomposition is stable at umbilics and
 // flat points, where the textbook quadratic formula and I^-1 II eigenvectors
-// are not (dp-method.md, section 12); it needs no trigonometry.
+// are not (docs/dp-method.md, section 12); it needs no trigonometry.
 #include <dp/geometry.hpp>
 
 #include <glm/geometric.hpp>

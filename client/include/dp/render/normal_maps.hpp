@@ -1,4 +1,4 @@
-// The DP normal model and its precomputed normal maps (dp-method.md,
+// The DP normal model and its precomputed normal maps (docs/dp-method.md,
 // sections 5 and 11-12). No GL: the renderer uploads what this produces, and
 // its shaders address the maps exactly as documented here.
 //

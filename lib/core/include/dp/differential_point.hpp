@@ -35,7 +35,7 @@ static_assert(sizeof(DifferentialPoint) == 72);
 // Every storage figure is quoted against this.
 inline constexpr std::size_t k_raw_dp_bytes = 62;
 
-// Principal half-widths of a DP's rectangle (dp-method.md, section 4):
+// Principal half-widths of a DP's rectangle (docs/dp-method.md, section 4):
 // lambda = min(delta, a / |k|) with a = sqrt(2 epsilon - epsilon^2), computed
 // without dividing by a vanishing curvature. epsilon in (0, 1], delta > 0, in
 // model units. Deterministic: the same inputs give bit-identical results, so

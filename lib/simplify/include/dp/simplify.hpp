@@ -1,4 +1,4 @@
-// Simplification (Kalaiah & Varshney 2001, section 5; dp-method.md section 8):
+// Simplification (Kalaiah & Varshney 2001, section 5; docs/dp-method.md section 8):
 // remove the DPs whose surface the remaining rectangles still cover.
 //
 // Each DP starts out owning the witnesses of its sampling cell: the true

@@ -2,7 +2,7 @@
 // principal curvatures and principal directions, from the first and second
 // fundamental forms, in double precision.
 //
-// Conventions (dp-method.md, section 1):
+// Conventions (docs/dp-method.md, section 1):
 //  - A curvature is positive when the surface bends toward +normal, so a
 //    sphere with outward normals has k = -1/R.
 //  - |k_u| >= |k_v| (ordered by magnitude, not by signed value).
