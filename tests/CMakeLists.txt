@@ -30,6 +30,8 @@ gtest_discover_tests(dp_render_tests PROPERTIES LABELS render TIMEOUT 300 DISCOV
 # The libraries include only their own headers and those of the layers below.
 add_test(NAME cli.layers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_layers.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli.layers PROPERTIES LABELS cli TIMEOUT 120)
+add_test(NAME cli.up_axis COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_up_axis.sh ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties(cli.up_axis PROPERTIES LABELS "cli;render" TIMEOUT 300)
 add_test(NAME cli.progress COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_progress.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(cli.progress PROPERTIES LABELS cli TIMEOUT 300)
 add_test(NAME cli.view COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_view.sh ${CMAKE_BINARY_DIR}/bin)
