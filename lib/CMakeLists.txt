@@ -1,6 +1,6 @@
 # The libraries, bottom to top; each links only those below it:
 #
-#   core       DP record and rectangle rule, errors, bytes, checksums, camera, DP comparison
+#   core       DP record and rectangle rule, errors, bytes, checksums, camera, DP comparison, parallel_for
 #   surface    patches, differential geometry, model readers, sampling      (core)
 #   simplify   coverage test, simplification, model checks                  (surface)
 #   store      the .dps format: header, chunk table, atomic writes, reader  (core)

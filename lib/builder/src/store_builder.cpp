@@ -1,4 +1,5 @@
 #include <dp/codec.hpp>
+#include <dp/parallel.hpp>
 #include <dp/store_builder.hpp>
 
 #include <glm/common.hpp>
@@ -8,6 +9,29 @@
 #include <string>
 
 namespace dp {
+
+namespace {
+
+// Encodes patch p's DPs as chunk p against header h and describes (info) the
+// DPs a reader will decode from it, which a lossy codec moves a little:
+// readers cull and validate with those bounds and that normal cone. Reads
+// only its arguments, so chunks may be encoded concurrently.
+Result<std::vector<std::uint8_t>> encode_patch_chunk(const StoreHeader& h, const SampledModel& sampled, std::uint32_t p,
+                                                     ChunkInfo& info) {
+  const std::span<const DifferentialPoint> dps(sampled.dps.data() + sampled.patch_first[p],
+                                               sampled.patch_first[p + 1] - sampled.patch_first[p]);
+  info.chunk_id = p;
+  info.patch_id = p;
+  Result<std::vector<std::uint8_t>> payload = encode_chunk_payload(h, dps);
+  if (!payload) return make_error(payload.error().code, "patch " + std::to_string(p) + ": " + payload.error().message);
+  std::vector<DifferentialPoint> decoded(dps.size());
+  if (Status s = decode_chunk_payload(h, payload.value(), decoded); !s)
+    return make_error(s.error().code, "patch " + std::to_string(p) + ": round trip: " + s.error().message);
+  describe_chunk(decoded, info);
+  return payload;
+}
+
+} // namespace
 
 Result<StoreContents> build_store_contents(const SampledModel& sampled, const std::string& model_name, Codec codec,
                                            const DpqErrorBounds& dpq_bounds, const ProgressFn& progress) {
@@ -32,31 +56,33 @@ Result<StoreContents> build_store_contents(const SampledModel& sampled, const st
     }
   }
   if (codec == Codec::dpq) h.dpq = dpq_params_for(std::max(glm::length(h.bounds_max - h.bounds_min), 1e-30), dpq_bounds);
-  std::vector<DifferentialPoint> decoded;
-  // Every chunk is encoded against the same header (the baselines derive their
-  // error bounds from its diagonal); the decoded bounds replace it at the end.
+  // Chunks are independent: each is encoded and round-tripped on its own
+  // thread into its own slot, and the slots are gathered in chunk order, so
+  // the store is byte for byte the one-thread store. Every chunk is encoded
+  // against the same header (the baselines derive their error bounds from its
+  // diagonal); the decoded bounds replace it at the end.
+  const std::uint32_t chunks = std::uint32_t(sampled.patch_first.size() - 1);
+  std::vector<ChunkInfo> infos(chunks);
+  std::vector<std::vector<std::uint8_t>> payloads(chunks);
+  std::vector<Status> status(chunks);
+  parallel_for(
+      chunks, default_thread_count(),
+      [&](std::size_t p) {
+        Result<std::vector<std::uint8_t>> r = encode_patch_chunk(h, sampled, std::uint32_t(p), infos[p]);
+        if (r) payloads[p] = std::move(r).value();
+        else status[p] = r.error();
+      },
+      [&](std::size_t handed_out) { report(progress, double(handed_out) / double(chunks)); });
   glm::dvec3 decoded_min = h.bounds_min, decoded_max = h.bounds_max;
-  for (std::uint32_t p = 0; p + 1 < sampled.patch_first.size(); ++p) {
-    report(progress, double(p) / double(sampled.patch_first.size() - 1));
-    const std::span<const DifferentialPoint> dps(sampled.dps.data() + sampled.patch_first[p],
-                                                 sampled.patch_first[p + 1] - sampled.patch_first[p]);
-    ChunkInfo info;
-    info.chunk_id = std::uint32_t(contents.chunks.size());
-    info.patch_id = p;
-    Result<std::vector<std::uint8_t>> payload = encode_chunk_payload(h, dps);
-    if (!payload) return make_error(payload.error().code, "patch " + std::to_string(p) + ": " + payload.error().message);
-    // Bounds and normal cone describe the DPs a reader will decode, which a
-    // lossy codec moves a little: readers cull and validate with them.
-    decoded.resize(dps.size());
-    if (Status s = decode_chunk_payload(h, payload.value(), decoded); !s)
-      return make_error(s.error().code, "patch " + std::to_string(p) + ": round trip: " + s.error().message);
-    describe_chunk(decoded, info);
-    if (!decoded.empty()) {
+  for (std::uint32_t p = 0; p < chunks; ++p) {
+    if (!status[p]) return status[p].error();
+    const ChunkInfo& info = infos[p];
+    if (sampled.patch_first[p + 1] > sampled.patch_first[p]) {
       decoded_min = p == 0 ? glm::dvec3(info.bounds_min) : glm::min(decoded_min, glm::dvec3(info.bounds_min));
       decoded_max = p == 0 ? glm::dvec3(info.bounds_max) : glm::max(decoded_max, glm::dvec3(info.bounds_max));
     }
     contents.chunks.push_back(info);
-    contents.payloads.push_back(std::move(payload).value());
+    contents.payloads.push_back(std::move(payloads[p]));
   }
   h.bounds_min = decoded_min;
   h.bounds_max = decoded_max;

@@ -1,10 +1,12 @@
 #include <dp/geometry.hpp>
+#include <dp/parallel.hpp>
 #include <dp/sampling.hpp>
 
 #include <glm/geometric.hpp>
 
 #include <algorithm>
 #include <cmath>
+#include <span>
 #include <string>
 
 namespace dp {
@@ -94,6 +96,43 @@ double median_spacing(const SampledModel& s, std::size_t n) {
   return std::sqrt(double(d[d.size() / 2])); // squared distances above: the median commutes with sqrt
 }
 
+// Samples patch pi (of a model relative to its origin) into its n x n slots
+// of dps, u-major, and each DP's term of the volume integral into the same
+// slots of volume_terms. Touches nothing else, so patches may run concurrently.
+Status sample_patch(const Patch& patch, std::size_t pi, const SamplingParams& params,
+                    std::vector<DifferentialPoint>& dps, std::vector<double>& volume_terms) {
+  constexpr std::size_t k_block_rows = 16; // derivatives (144 B a point) a block of rows at a time
+  const std::size_t n = std::size_t(params.grid), first = pi * n * n;
+  std::vector<double> us(n), vs(n);
+  const double du = (patch.u1 - patch.u0) / double(n), dv = (patch.v1 - patch.v0) / double(n);
+  for (std::size_t i = 0; i < n; ++i) us[i] = patch.u0 + (double(i) + 0.5) * du;
+  for (std::size_t j = 0; j < n; ++j) vs[j] = patch.v0 + (double(j) + 0.5) * dv;
+  std::vector<SurfaceDerivatives> derivs(std::min(n, k_block_rows) * n);
+  for (std::size_t i0 = 0; i0 < n; i0 += k_block_rows) {
+    const std::size_t rows = std::min(k_block_rows, n - i0);
+    evaluate_grid(patch, std::span<const double>(us).subspan(i0, rows), vs,
+                  std::span<SurfaceDerivatives>(derivs).first(rows * n));
+    for (std::size_t i = i0; i < i0 + rows; ++i)
+      for (std::size_t j = 0; j < n; ++j) {
+        const SurfaceDerivatives& d = derivs[(i - i0) * n + j];
+        SurfaceFrame frame;
+        if (!frame_from_derivatives(d, 1, frame)) {
+          Result<SurfaceFrame> r = surface_frame(patch, us[i], vs[j], 1);
+          if (!r) return make_error(r.error().code, "patch " + std::to_string(pi) + ": " + r.error().message);
+          frame = r.value();
+        }
+        volume_terms[first + i * n + j] = glm::dot(d.p, glm::cross(d.pu, d.pv)) * du * dv;
+        const DifferentialPoint dp = to_dp(frame, params);
+        if (!is_finite(dp))
+          return make_error(ErrorCode::non_finite, "patch " + std::to_string(pi) + ": sample at (u,v) = (" +
+                                                       std::to_string(us[i]) + ", " + std::to_string(vs[j]) +
+                                                       ") does not fit in float32");
+        dps[first + i * n + j] = dp;
+      }
+  }
+  return {};
+}
+
 } // namespace
 
 Result<SampledModel> sample_model(const Model& world, const SamplingParams& params, const ProgressFn& progress) {
@@ -114,39 +153,22 @@ Result<SampledModel> sample_model(const Model& world, const SamplingParams& para
   out.grid = params.grid;
   out.epsilon = params.epsilon;
 
-  const std::size_t n = std::size_t(params.grid);
-  out.dps.reserve(model.patches.size() * n * n);
-  out.patch_first.reserve(model.patches.size() + 1);
-  std::vector<double> us(n), vs(n);
-  std::vector<SurfaceDerivatives> derivs(n * n);
+  const std::size_t n = std::size_t(params.grid), patches = model.patches.size();
+  out.dps.resize(patches * n * n);
+  for (std::size_t pi = 0; pi < patches; ++pi) out.patch_first.push_back(std::uint32_t(pi * n * n));
+  // Each DP's term of the volume integral is kept and summed afterwards in
+  // DP order, so the sum (and the orientation it decides) is bit for bit the
+  // serial one whatever the threads.
+  std::vector<double> volume_terms(out.dps.size());
+  std::vector<Status> status(patches);
+  parallel_for(
+      patches, default_thread_count(),
+      [&](std::size_t pi) { status[pi] = sample_patch(model.patches[pi], pi, params, out.dps, volume_terms); },
+      [&](std::size_t handed_out) { report(progress, double(handed_out) / double(patches)); });
+  for (Status& st : status)
+    if (!st) return st.error();
   double volume6 = 0.0; // 3 x signed volume, by the divergence theorem: sum of p . (pu x pv) du dv
-  for (std::size_t pi = 0; pi < model.patches.size(); ++pi) {
-    report(progress, double(pi) / double(model.patches.size()));
-    const Patch& patch = model.patches[pi];
-    out.patch_first.push_back(std::uint32_t(out.dps.size()));
-    const double du = (patch.u1 - patch.u0) / double(n), dv = (patch.v1 - patch.v0) / double(n);
-    for (std::size_t i = 0; i < n; ++i) us[i] = patch.u0 + (double(i) + 0.5) * du;
-    for (std::size_t j = 0; j < n; ++j) vs[j] = patch.v0 + (double(j) + 0.5) * dv;
-    evaluate_grid(patch, us, vs, derivs);
-    for (std::size_t i = 0; i < n; ++i)
-      for (std::size_t j = 0; j < n; ++j) {
-        const SurfaceDerivatives& d = derivs[i * n + j];
-        SurfaceFrame frame;
-        if (!frame_from_derivatives(d, 1, frame)) {
-          Result<SurfaceFrame> r = surface_frame(patch, us[i], vs[j], 1);
-          if (!r)
-            return make_error(r.error().code, "patch " + std::to_string(pi) + ": " + r.error().message);
-          frame = r.value();
-        }
-        volume6 += glm::dot(d.p, glm::cross(d.pu, d.pv)) * du * dv;
-        DifferentialPoint dp = to_dp(frame, params);
-        if (!is_finite(dp))
-          return make_error(ErrorCode::non_finite, "patch " + std::to_string(pi) + ": sample at (u,v) = (" +
-                                                       std::to_string(us[i]) + ", " + std::to_string(vs[j]) +
-                                                       ") does not fit in float32");
-        out.dps.push_back(dp);
-      }
-  }
+  for (double t : volume_terms) volume6 += t;
   out.patch_first.push_back(std::uint32_t(out.dps.size()));
 
   out.delta = params.delta > 0.0 ? params.delta : k_default_delta_spacings * median_spacing(out, n);
