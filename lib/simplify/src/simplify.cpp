@@ -2,6 +2,8 @@
 
 #include "spatial_hash.hpp"
 
+#include <dp/parallel.hpp>
+
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
 
@@ -91,11 +93,52 @@ private:
 };
 
 // A true-surface point a DP answers for, with the margin within which the
-// surface around it must be covered too. Stored by value in its owner's list:
-// pruning moves witnesses, and moving them beats chasing indices.
+// surface around it must be covered too.
 struct Witness {
   SurfaceSample sample;
   float margin;
+};
+
+// Every witness in one flat array, each DP's owned witnesses a singly linked
+// list through it (head, tail, next). Pruning hands witnesses to neighbours by
+// relinking, so nothing is allocated per DP and nothing moves; appending at the
+// tail keeps the order a DP meets its witnesses in (which the "same coverer as
+// the last" shortcut of try_prune depends on) what it was with a vector per DP.
+// Witness k of DP p's cell starts at index p * per_dp + k, so a DP's first
+// witnesses lie together in memory.
+class WitnessLists {
+public:
+  static constexpr std::uint32_t k_none = UINT32_MAX;
+  WitnessLists(std::size_t dps, std::size_t per_dp)
+      : per_dp_(per_dp), witnesses_(dps * per_dp), next_(dps * per_dp), head_(dps, k_none), tail_(dps, k_none) {}
+  // Slot k (< per_dp) of DP p's cell; fill it before link_initial().
+  Witness& slot(std::uint32_t p, std::size_t k) { return witnesses_[p * per_dp_ + k]; }
+  // Gives every DP the per_dp witnesses of its cell, in slot order.
+  void link_initial() {
+    for (std::uint32_t p = 0; p < head_.size(); ++p) {
+      const std::uint32_t first = std::uint32_t(p * per_dp_);
+      for (std::uint32_t k = 0; k + 1 < per_dp_; ++k) next_[first + k] = first + k + 1;
+      next_[first + per_dp_ - 1] = k_none;
+      head_[p] = first;
+      tail_[p] = first + std::uint32_t(per_dp_ - 1);
+    }
+  }
+  const Witness& at(std::uint32_t w) const { return witnesses_[w]; }
+  std::uint32_t head(std::uint32_t p) const { return head_[p]; }
+  std::uint32_t next(std::uint32_t w) const { return next_[w]; }
+  // Appends witness w (not in any list) to p's list.
+  void append(std::uint32_t p, std::uint32_t w) {
+    next_[w] = k_none;
+    if (tail_[p] == k_none) head_[p] = w;
+    else next_[tail_[p]] = w;
+    tail_[p] = w;
+  }
+  void clear(std::uint32_t p) { head_[p] = tail_[p] = k_none; }
+
+private:
+  std::size_t per_dp_;
+  std::vector<Witness> witnesses_;
+  std::vector<std::uint32_t> next_, head_, tail_;
 };
 
 // A neighbour and its squared distance, kept so trimming a list to the
@@ -137,7 +180,8 @@ private:
 class Simplifier {
 public:
   Simplifier(const SampledModel& s, const SimplifyParams& params, double diagonal)
-      : s_(s), params_(params), n_(s.dps.size()), nbrs_(n_, 2 * std::size_t(params.max_neighbours)), owned_(n_), alive_(n_, 1),
+      : s_(s), params_(params), n_(s.dps.size()), nbrs_(n_, 2 * std::size_t(params.max_neighbours)),
+        owned_(n_, std::size_t(params.witness_density) * std::size_t(params.witness_density)), alive_(n_, 1),
         mark_(n_, 0) {
     // Curvature below this is flat at the scale of the rectangles.
     k0_ = std::sqrt(2.0 * s.epsilon - s.epsilon * s.epsilon) / s.delta;
@@ -146,32 +190,44 @@ public:
     tol_.reserve_absolute = float(params.reserve_diagonal_fraction * diagonal);
   }
 
+  // Patches are independent and each writes only its own DPs' witness slots,
+  // so they run on all threads with the same result as one. Progress is
+  // reported from the calling thread only.
   Status place_witnesses(const Model& model, const ProgressFn& progress) {
+    const std::size_t patches = model.patches.size();
+    std::vector<Status> status(patches);
+    parallel_for(
+        patches, default_thread_count(), [&](std::size_t p) { status[p] = place_patch_witnesses(model, p); },
+        [&](std::size_t handed_out) { report(progress, 0.5 * double(handed_out) / double(patches)); });
+    for (Status& st : status)
+      if (!st) return st;
+    witness_count_ = std::uint64_t(n_) * std::uint64_t(params_.witness_density * params_.witness_density);
+    owned_.link_initial();
+    return {};
+  }
+
+  Status place_patch_witnesses(const Model& model, std::size_t p) {
     const int g = s_.grid, d = params_.witness_density;
     const int wg = g * d;
     std::vector<SurfaceSample> samples;
-    for (std::size_t p = 0; p < model.patches.size(); ++p) {
-      report(progress, 0.5 * double(p) / double(model.patches.size()));
-      if (Status st = sample_surface(model.patches[p], wg, s_.flipped, samples); !st)
-        return make_error(st.error().code, "patch " + std::to_string(p) + ": " + st.error().message);
-      auto at = [&](int i, int j) { return samples[std::size_t(i) * std::size_t(wg) + std::size_t(j)].position; };
-      for (int i = 0; i < wg; ++i)
-        for (int j = 0; j < wg; ++j) {
-          const std::uint32_t owner = s_.patch_first[p] + std::uint32_t((i / d) * g + (j / d));
-          // Margin: half the diagonal of the witness's cell, from the distances
-          // to its grid neighbours, so the balls around the witnesses cover the
-          // patch up to its border.
-          const glm::vec3 c = at(i, j);
-          float du = 0.0f, dv = 0.0f;
-          if (i > 0) du = std::max(du, glm::length(at(i - 1, j) - c));
-          if (i + 1 < wg) du = std::max(du, glm::length(at(i + 1, j) - c));
-          if (j > 0) dv = std::max(dv, glm::length(at(i, j - 1) - c));
-          if (j + 1 < wg) dv = std::max(dv, glm::length(at(i, j + 1) - c));
-          owned_[owner].push_back(Witness{samples[std::size_t(i) * std::size_t(wg) + std::size_t(j)],
-                                          0.5f * std::sqrt(du * du + dv * dv)});
-          ++witness_count_;
-        }
-    }
+    if (Status st = sample_surface(model.patches[p], wg, s_.flipped, samples); !st)
+      return make_error(st.error().code, "patch " + std::to_string(p) + ": " + st.error().message);
+    auto at = [&](int i, int j) { return samples[std::size_t(i) * std::size_t(wg) + std::size_t(j)].position; };
+    for (int i = 0; i < wg; ++i)
+      for (int j = 0; j < wg; ++j) {
+        const std::uint32_t owner = s_.patch_first[p] + std::uint32_t((i / d) * g + (j / d));
+        // Margin: half the diagonal of the witness's cell, from the distances
+        // to its grid neighbours, so the balls around the witnesses cover the
+        // patch up to its border.
+        const glm::vec3 c = at(i, j);
+        float du = 0.0f, dv = 0.0f;
+        if (i > 0) du = std::max(du, glm::length(at(i - 1, j) - c));
+        if (i + 1 < wg) du = std::max(du, glm::length(at(i + 1, j) - c));
+        if (j > 0) dv = std::max(dv, glm::length(at(i, j - 1) - c));
+        if (j + 1 < wg) dv = std::max(dv, glm::length(at(i, j + 1) - c));
+        owned_.slot(owner, std::size_t((i % d) * d + (j % d))) =
+            Witness{samples[std::size_t(i) * std::size_t(wg) + std::size_t(j)], 0.5f * std::sqrt(du * du + dv * dv)};
+      }
     return {};
   }
 
@@ -197,45 +253,37 @@ public:
   // hand it to a neighbour that covers it, or count it.
   void settle_initial_owners() {
     for (std::uint32_t p = 0; p < n_; ++p) {
-      auto& own = owned_[p];
-      std::size_t keep = 0;
-      for (const Witness& w : own) {
-        if (covers(s_.dps[p], w.sample, tol_, w.margin)) {
-          own[keep++] = w;
+      std::uint32_t w = owned_.head(p);
+      owned_.clear(p);
+      while (w != WitnessLists::k_none) {
+        const std::uint32_t after = owned_.next(w);
+        const Witness& x = owned_.at(w);
+        if (!covers(s_.dps[p], x.sample, tol_, x.margin) && hand_over(p, w)) {
+          w = after;
           continue;
         }
-        bool placed = false;
-        for (const Neighbour& q : nbrs_.of(p))
-          if (covers(s_.dps[q.id], w.sample, tol_, w.margin)) {
-            orphans_moved_.emplace_back(q.id, w);
-            placed = true;
-            break;
-          }
-        if (!placed) {
-          // Nobody covers it: it stays with its own DP, which can then only
-          // be pruned if a neighbour comes to cover it.
-          ++uncovered_;
-          own[keep++] = w;
-        }
+        owned_.append(p, w);
+        w = after;
       }
-      own.resize(keep);
     }
-    for (auto [q, w] : orphans_moved_) owned_[q].push_back(w);
+    // Appended after every DP is settled, as the per-DP vectors did.
+    for (auto [q, w] : orphans_moved_) owned_.append(q, w);
+    orphans_moved_.clear();
+    orphans_moved_.shrink_to_fit();
   }
 
   void run(SimplifyResult& result, const ProgressFn& progress) {
     std::vector<double> keys(n_);
     for (std::uint32_t p = 0; p < n_; ++p) keys[p] = redundancy(p);
     IndexedMaxHeap heap(keys);
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> moves; // (new owner, index in the pruned DP's list)
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> moves; // (new owner, witness)
     const std::uint32_t step = std::max<std::uint32_t>(n_ / 1000, 1);
     for (std::uint32_t popped = 0; !heap.empty(); ++popped) {
       if (popped % step == 0) report(progress, 0.5 + 0.5 * double(popped) / double(n_));
       const std::uint32_t p = heap.pop();
       if (!try_prune(p, moves)) continue; // kept for good: it never returns to the heap
-      for (auto [q, k] : moves) owned_[q].push_back(owned_[p][k]);
-      owned_[p].clear();
-      owned_[p].shrink_to_fit();
+      owned_.clear(p);
+      for (auto [q, w] : moves) owned_.append(q, w);
       alive_[p] = 0;
       result.prune_order.push_back(p);
       inherit_neighbours(p, heap);
@@ -255,12 +303,25 @@ private:
     return -worst;
   }
 
+  // A witness p does not cover goes to the first neighbour that does, after
+  // every DP is settled; false (p keeps it, and it counts as uncovered) when
+  // no neighbour covers it either.
+  bool hand_over(std::uint32_t p, std::uint32_t w) {
+    const Witness& x = owned_.at(w);
+    for (const Neighbour& q : nbrs_.of(p))
+      if (covers(s_.dps[q.id], x.sample, tol_, x.margin)) {
+        orphans_moved_.emplace_back(q.id, w);
+        return true;
+      }
+    ++uncovered_;
+    return false;
+  }
+
   bool try_prune(std::uint32_t p, std::vector<std::pair<std::uint32_t, std::uint32_t>>& moves) {
     moves.clear();
     std::uint32_t last = UINT32_MAX; // neighbouring witnesses tend to share a coverer
-    const std::vector<Witness>& own = owned_[p];
-    for (std::uint32_t k = 0; k < own.size(); ++k) {
-      const Witness& w = own[k];
+    for (std::uint32_t k = owned_.head(p); k != WitnessLists::k_none; k = owned_.next(k)) {
+      const Witness& w = owned_.at(k);
       if (last != UINT32_MAX && covers(s_.dps[last], w.sample, tol_, w.margin)) {
         moves.emplace_back(last, k);
         continue;
@@ -359,12 +420,12 @@ private:
   SimplifyParams params_;
   std::uint32_t n_;
   NeighbourTable nbrs_;
-  std::vector<std::vector<Witness>> owned_;
+  WitnessLists owned_;
   std::uint64_t witness_count_ = 0;
   std::vector<std::uint8_t> alive_;
   std::vector<std::uint32_t> mark_; // mark_[r] == stamp_: r is in the list being merged
   std::uint32_t stamp_ = 0;
-  std::vector<std::pair<std::uint32_t, Witness>> orphans_moved_;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> orphans_moved_; // (new owner, witness)
   std::uint64_t uncovered_ = 0;
   double k0_ = 0.0;
   CoverageTolerance tol_;
@@ -381,6 +442,10 @@ Result<SimplifyResult> simplify(const Model& model, const SampledModel& sampled,
   if (sampled.patch_first.size() != model.patches.size() + 1 || sampled.dps.size() != model.patches.size() * g * g)
     return make_error(ErrorCode::invalid_argument, "sampled DPs do not match the model's patches and grid");
   if (sampled.dps.size() >= UINT32_MAX / 2) return make_error(ErrorCode::out_of_range, "too many DPs to simplify");
+  // Witnesses are indexed by 32 bits (WitnessLists).
+  const std::size_t per_dp = std::size_t(params.witness_density) * std::size_t(params.witness_density);
+  if (sampled.dps.size() * per_dp >= UINT32_MAX)
+    return make_error(ErrorCode::out_of_range, "too many witnesses to simplify: lower the witness density");
   Simplifier simplifier(sampled, params, control_bounds(model).diagonal());
   if (Status s = simplifier.place_witnesses(relative_to(model, sampled.origin), progress); !s) return s.error();
   simplifier.build_neighbours();
