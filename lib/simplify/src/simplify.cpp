@@ -9,8 +9,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <span>
 #include <string>
+#include <type_traits>
 
 namespace dp {
 namespace {
@@ -98,6 +100,7 @@ struct Witness {
   SurfaceSample sample;
   float margin;
 };
+static_assert(std::is_trivially_default_constructible_v<Witness>, "WitnessLists leaves witnesses uninitialised");
 
 // Every witness in one flat array, each DP's owned witnesses a singly linked
 // list through it (head, tail, next). Pruning hands witnesses to neighbours by
@@ -109,8 +112,11 @@ struct Witness {
 class WitnessLists {
 public:
   static constexpr std::uint32_t k_none = UINT32_MAX;
+  // The witness and link arrays are left uninitialised (every slot is
+  // written before it is read): zeroing them cost a tenth of simplification.
   WitnessLists(std::size_t dps, std::size_t per_dp)
-      : per_dp_(per_dp), witnesses_(dps * per_dp), next_(dps * per_dp), head_(dps, k_none), tail_(dps, k_none) {}
+      : per_dp_(per_dp), witnesses_(new Witness[dps * per_dp]), next_(new std::uint32_t[dps * per_dp]),
+        head_(dps, k_none), tail_(dps, k_none) {}
   // Slot k (< per_dp) of DP p's cell; fill it before link_initial().
   Witness& slot(std::uint32_t p, std::size_t k) { return witnesses_[p * per_dp_ + k]; }
   // Gives every DP the per_dp witnesses of its cell, in slot order.
@@ -137,8 +143,9 @@ public:
 
 private:
   std::size_t per_dp_;
-  std::vector<Witness> witnesses_;
-  std::vector<std::uint32_t> next_, head_, tail_;
+  std::unique_ptr<Witness[]> witnesses_;
+  std::unique_ptr<std::uint32_t[]> next_;
+  std::vector<std::uint32_t> head_, tail_;
 };
 
 // A neighbour and its squared distance, kept so trimming a list to the
