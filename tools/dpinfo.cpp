@@ -5,6 +5,7 @@
 #include <dp/compare.hpp>
 #include <dp/coverage.hpp>
 #include <dp/model_io.hpp>
+#include <dp/parallel.hpp>
 #include <dp/sampling.hpp>
 #include <dp/store.hpp>
 
@@ -47,16 +48,23 @@ int main(int argc, char** argv) {
   // Decoding every chunk both verifies its checksum and counts non-finite DPs.
   std::uint64_t nonfinite = 0;
   std::size_t bad_chunks = 0;
-  std::vector<dp::DifferentialPoint> chunk, all;
-  for (std::size_t i = 0; i < view.chunks().size(); ++i) {
-    dp::Status s = dp::decode_chunk(view, i, chunk);
-    if (!s) {
+  // Chunks decode on every core, each into its own slot; errors and DPs are
+  // then taken in chunk order, so the output is the one-thread output.
+  const std::size_t chunk_count = view.chunks().size();
+  std::vector<std::vector<dp::DifferentialPoint>> chunks(chunk_count);
+  std::vector<dp::Status> decoded(chunk_count);
+  dp::parallel_for(chunk_count, dp::default_thread_count(),
+                   [&](std::size_t i) { decoded[i] = dp::decode_chunk(view, i, chunks[i]); });
+  std::vector<dp::DifferentialPoint> all;
+  for (std::size_t i = 0; i < chunk_count; ++i) {
+    if (!decoded[i]) {
       ++bad_chunks;
-      std::fprintf(stderr, "dpinfo: error: %s\n", s.error().describe().c_str());
+      std::fprintf(stderr, "dpinfo: error: %s\n", decoded[i].error().describe().c_str());
       continue;
     }
-    for (const dp::DifferentialPoint& dp : chunk) nonfinite += dp::is_finite(dp) ? 0 : 1;
-    if (!holes_model.empty()) all.insert(all.end(), chunk.begin(), chunk.end());
+    for (const dp::DifferentialPoint& dp : chunks[i]) nonfinite += dp::is_finite(dp) ? 0 : 1;
+    if (!holes_model.empty()) all.insert(all.end(), chunks[i].begin(), chunks[i].end());
+    std::vector<dp::DifferentialPoint>().swap(chunks[i]); // a copy at most one chunk at a time
   }
 
   std::optional<dp::HolesReport> holes;

@@ -3,6 +3,8 @@
 
 #include "spatial_hash.hpp"
 
+#include <dp/parallel.hpp>
+
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
 
@@ -66,16 +68,28 @@ Result<HolesReport> count_holes(const Model& model, int grid, bool flip, std::sp
   for (const DifferentialPoint& q : dps) reach = std::max(reach, coverage_radius(q, tol));
   detail::SpatialHash index(reach);
   for (std::uint32_t i = 0; i < dps.size(); ++i) index.insert(dps[i].position, i);
-  HolesReport report;
-  std::vector<SurfaceSample> samples;
-  for (std::size_t p = 0; p < model.patches.size(); ++p) {
-    if (Status s = sample_surface(model.patches[p], grid, flip, samples); !s)
-      return make_error(s.error().code, "patch " + std::to_string(p) + ": " + s.error().message);
-    for (const SurfaceSample& y : samples) {
-      ++report.samples;
-      if (!index.any_near(y.position, [&](std::uint32_t i) { return covers(dps[i], y, tol); }))
-        ++report.uncovered;
+  // Patches are counted on every core, each into its own slot; the counts
+  // are integers, so the sum is the one-thread sum.
+  const std::size_t patches = model.patches.size();
+  std::vector<HolesReport> per_patch(patches);
+  std::vector<Status> status(patches);
+  parallel_for(patches, default_thread_count(), [&](std::size_t p) {
+    std::vector<SurfaceSample> samples;
+    if (Status s = sample_surface(model.patches[p], grid, flip, samples); !s) {
+      status[p] = make_error(s.error().code, "patch " + std::to_string(p) + ": " + s.error().message);
+      return;
     }
+    for (const SurfaceSample& y : samples) {
+      ++per_patch[p].samples;
+      if (!index.any_near(y.position, [&](std::uint32_t i) { return covers(dps[i], y, tol); }))
+        ++per_patch[p].uncovered;
+    }
+  });
+  HolesReport report;
+  for (std::size_t p = 0; p < patches; ++p) {
+    if (!status[p]) return status[p].error();
+    report.samples += per_patch[p].samples;
+    report.uncovered += per_patch[p].uncovered;
   }
   return report;
 }
