@@ -2,6 +2,7 @@
 #
 #   core       DP record and rectangle rule, errors, bytes, checksums, camera, DP comparison
 #   surface    patches, differential geometry, model readers, sampling      (core)
+#   mesh       mesh and point-cloud readers, curvature estimation           (surface)
 #   simplify   coverage test, simplification, model checks                  (surface)
 #   store      the .dps format: header, chunk table, atomic writes, reader  (core)
 #   codec      chunk codecs: raw, dpq, Draco and meshopt baselines          (store)
@@ -29,6 +30,7 @@ endfunction()
 
 add_subdirectory(core)
 add_subdirectory(surface)
+add_subdirectory(mesh)
 add_subdirectory(simplify)
 add_subdirectory(store)
 add_subdirectory(codec)

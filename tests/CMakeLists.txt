@@ -3,7 +3,7 @@ include(GoogleTest)
 # All unit tests in one binary: one link step, one discovery pass.
 file(GLOB unit_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
 add_executable(dp_unit_tests ${unit_sources})
-target_link_libraries(dp_unit_tests PRIVATE dp_builder dp_simplify dp_client dp_protocol dp_server GTest::gtest_main)
+target_link_libraries(dp_unit_tests PRIVATE dp_mesh dp_builder dp_simplify dp_client dp_protocol dp_server GTest::gtest_main)
 target_compile_definitions(dp_unit_tests PRIVATE DP_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/data/models")
 gtest_discover_tests(dp_unit_tests TEST_FILTER "-SimplifyTeapot.*" PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 

@@ -9,6 +9,7 @@ src=$1
 declare -A below=(
   [core]="core"
   [surface]="core surface"
+  [mesh]="core surface mesh"
   [simplify]="core surface simplify"
   [store]="core store"
   [codec]="core store codec"
@@ -35,7 +36,7 @@ layer_ok() {
   done < <(find "$dir" -name '*.[ch]pp')
   return $ok
 }
-for layer in core surface simplify store codec builder; do
+for layer in core surface mesh simplify store codec builder; do
   check "lib/$layer includes only ${below[$layer]}" layer_ok "$layer" "$src/lib/$layer"
 done
 check "protocol includes only ${below[protocol]}" layer_ok protocol "$src/protocol"

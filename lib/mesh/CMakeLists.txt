@@ -1,0 +1,6 @@
+# dp::mesh: triangle meshes and point clouds (PLY, OFF, STL, XYZ readers) and
+# curvature estimated from them (k-d tree neighbourhoods, weighted jet fits,
+# normal orientation by propagation).
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nanoflann REQUIRED)
+dp_add_library(mesh DEPENDS dp_surface PRIVATE Eigen3::Eigen nanoflann::nanoflann Threads::Threads)
