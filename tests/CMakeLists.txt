@@ -5,11 +5,14 @@ file(GLOB unit_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
 add_executable(dp_unit_tests ${unit_sources})
 target_link_libraries(dp_unit_tests PRIVATE dp_mesh dp_builder dp_simplify dp_client dp_protocol dp_server GTest::gtest_main)
 target_compile_definitions(dp_unit_tests PRIVATE DP_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/data/models")
-gtest_discover_tests(dp_unit_tests TEST_FILTER "-SimplifyTeapot.*" PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(dp_unit_tests TEST_FILTER "-SimplifyTeapot.*:CurvatureCloud.*" PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
 # The full-size teapot simplification: too slow for the sanitizer pass, so not labelled unit.
 add_test(NAME simplify.teapot COMMAND dp_unit_tests --gtest_filter=SimplifyTeapot.*)
 set_tests_properties(simplify.teapot PROPERTIES LABELS simplify ENVIRONMENT DP_SLOW_TESTS=1 TIMEOUT 600)
+# The estimator on 100k-point torus clouds against ground truth: seconds each, so not labelled unit.
+add_test(NAME mesh.curvature_clouds COMMAND dp_unit_tests --gtest_filter=CurvatureCloud.*)
+set_tests_properties(mesh.curvature_clouds PROPERTIES LABELS mesh TIMEOUT 600)
 
 # Command-line behaviour of the tools, through their real binaries.
 # find_package(dpstream) from a separate project against an installed copy.

@@ -1,0 +1,29 @@
+// The normals a fit starts from: the mesh's, the file's, or estimated by PCA
+// and oriented by propagation over the nearest-neighbour graph.
+#pragma once
+
+#include "point_index.hpp"
+
+#include <dp/point_set.hpp>
+
+#include <vector>
+
+namespace dp::detail {
+
+// Area-weighted triangle normals summed at each vertex (following the
+// winding); zero at a vertex no triangle with area touches.
+std::vector<glm::dvec3> mesh_vertex_normals(const PointSet& mesh);
+
+// The unit normal of the weighted covariance's least eigenvector over the
+// neighbours of p (weights (1 - d^2/support^2)^2); zero when fewer than 3
+// neighbours carry weight or the result is not finite. Sign arbitrary.
+glm::dvec3 pca_normal(const std::vector<glm::dvec3>& points, const std::vector<Neighbour>& neighbours,
+                      const glm::dvec3& p, double support);
+
+// Flips normals so that neighbours agree: a minimum spanning tree over the k
+// nearest neighbours graph with cost 1 - |n_i . n_j|, grown from the point of
+// largest z in each component (its normal turned to +z), each normal turned
+// to agree with its tree parent's. Zero normals are left as they are.
+void orient_by_propagation(const std::vector<glm::dvec3>& points, const PointIndex& index, std::vector<glm::dvec3>& normals);
+
+} // namespace dp::detail

@@ -1,0 +1,53 @@
+// PointIndex on nanoflann's single-index k-d tree.
+#include "point_index.hpp"
+
+#include <nanoflann.hpp>
+
+namespace dp::detail {
+namespace {
+
+struct Adaptor {
+  const std::vector<glm::dvec3>* points;
+  std::size_t kdtree_get_point_count() const { return points->size(); }
+  double kdtree_get_pt(std::size_t i, std::size_t dim) const { return (*points)[i][static_cast<int>(dim)]; }
+  template <class B>
+  bool kdtree_get_bbox(B&) const { return false; }
+};
+
+using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Adaptor>, Adaptor, 3, std::uint32_t>;
+
+} // namespace
+
+struct PointIndex::Impl {
+  Adaptor adaptor;
+  Tree tree;
+  explicit Impl(const std::vector<glm::dvec3>& p) : adaptor{&p}, tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16)) {
+    tree.buildIndex();
+  }
+};
+
+PointIndex::PointIndex(const std::vector<glm::dvec3>& points) : impl_(std::make_unique<Impl>(points)) {}
+PointIndex::~PointIndex() = default;
+
+void PointIndex::within(const glm::dvec3& p, double radius, std::vector<Neighbour>& out) const {
+  thread_local std::vector<std::pair<std::uint32_t, double>> found;
+  found.clear();
+  const double q[3] = {p.x, p.y, p.z};
+  impl_->tree.radiusSearch(q, radius * radius, found, nanoflann::SearchParams(32, 0.0f, false));
+  out.clear();
+  for (const auto& [i, d2] : found) out.push_back({i, d2});
+}
+
+void PointIndex::nearest(const glm::dvec3& p, std::size_t k, std::vector<Neighbour>& out) const {
+  k = std::min(k, impl_->adaptor.points->size());
+  thread_local std::vector<std::uint32_t> idx;
+  thread_local std::vector<double> d2;
+  idx.resize(k);
+  d2.resize(k);
+  const double q[3] = {p.x, p.y, p.z};
+  const std::size_t n = k == 0 ? 0 : impl_->tree.knnSearch(q, k, idx.data(), d2.data());
+  out.clear();
+  for (std::size_t i = 0; i < n; ++i) out.push_back({idx[i], d2[i]});
+}
+
+} // namespace dp::detail

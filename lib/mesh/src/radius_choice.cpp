@@ -1,0 +1,72 @@
+// Pilot fits and the bias-noise balance of the radius.
+#include "radius_choice.hpp"
+
+#include "initial_normals.hpp"
+#include "jet_fit.hpp"
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace dp::detail {
+namespace {
+
+// Error model, relative to the largest curvature k, of a fit at s spacings h:
+//   bias  = k_beta * (h k)^2 * s^2
+//   noise = k_nu * (sigma / h) / ((h k) * s^3)
+// with the constants measured on jittered torus meshes and clouds (the bias
+// 0.10 to 0.26, the noise 7.6 to 12). The total is least at
+//   s^10 = 1.5 k_nu^2 (sigma/h)^2 / (k_beta^2 (h k)^6).
+constexpr double k_beta = 0.15;
+constexpr double k_nu = 10.0;
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  const auto at = static_cast<std::ptrdiff_t>(q * static_cast<double>(v.size() - 1));
+  std::nth_element(v.begin(), v.begin() + at, v.end());
+  return v[static_cast<std::size_t>(at)];
+}
+
+// One pilot round at s spacings: noise and curvature.
+RadiusChoice pilot(const std::vector<glm::dvec3>& points, const PointIndex& index, double spacing, int degree, double s) {
+  const std::size_t stride = std::max<std::size_t>(1, points.size() / 1000);
+  std::vector<double> residuals, curvatures;
+  std::vector<Neighbour> nb;
+  const std::size_t needed = degree == 3 ? 20 : 12;
+  for (std::size_t i = 0; i < points.size(); i += stride) {
+    index.within(points[i], s * spacing, nb);
+    if (nb.size() < needed) continue;
+    const glm::dvec3 n = pca_normal(points, nb, points[i], s * spacing);
+    SurfaceFrame f;
+    double res = 0;
+    if (glm::length(n) == 0 || !jet_frame(points, nb, points[i], n, s * spacing, degree, f, &res)) continue;
+    residuals.push_back(res);
+    curvatures.push_back(std::fabs(f.k_u));
+  }
+  return RadiusChoice{s, quantile(residuals, 0.5), quantile(curvatures, 0.9)};
+}
+
+double balanced_spacings(double noise, double curvature, double spacing) {
+  const double a = spacing * curvature, sigma = noise / spacing;
+  if (!(a > 0) || !(sigma > 0)) return k_min_radius_spacings;
+  const double s10 = 1.5 * k_nu * k_nu * sigma * sigma / (k_beta * k_beta * std::pow(a, 6));
+  const double s = std::pow(s10, 0.1);
+  return std::isfinite(s) ? std::clamp(s, k_min_radius_spacings, k_max_radius_spacings) : k_min_radius_spacings;
+}
+
+} // namespace
+
+RadiusChoice choose_radius(const std::vector<glm::dvec3>& points, const PointIndex& index, double spacing, int degree) {
+  RadiusChoice c{k_min_radius_spacings, 0, 0};
+  if (!(spacing > 0)) return c;
+  for (int round = 0; round < 3; ++round) {
+    const RadiusChoice p = pilot(points, index, spacing, degree, c.spacings);
+    const double next = balanced_spacings(p.noise, p.curvature, spacing);
+    c = RadiusChoice{next, p.noise, p.curvature};
+    if (std::fabs(next - p.spacings) < 0.1 * p.spacings) break;
+  }
+  return c;
+}
+
+} // namespace dp::detail
