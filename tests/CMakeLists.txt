@@ -24,6 +24,8 @@ set_tests_properties(cmake.no_client PROPERTIES LABELS build TIMEOUT 1200)
 
 add_test(NAME cli.tools COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_tools.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(cli.tools PROPERTIES LABELS cli TIMEOUT 300)
+add_test(NAME cli.mesh_tools COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_mesh_tools.sh ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties(cli.mesh_tools PROPERTIES LABELS cli TIMEOUT 300)
 
 # Headless OpenGL render tests (EGL; llvmpipe without a GPU). Not run under the
 # sanitizers (Mesa's driver is not instrumented), so labelled `render`, not `unit`.

@@ -1,7 +1,9 @@
 // dpbuild: sample a model into differential points and write a .dps store.
+#include "dpbuild_points.hpp"
 #include "progress_bar.hpp"
 
 #include <dp/codec.hpp>
+#include <dp/mesh_io.hpp>
 #include <dp/model_builder.hpp>
 #include <dp/model_check.hpp>
 #include <dp/model_io.hpp>
@@ -30,7 +32,9 @@ int fail(const dp::Error& e) {
 
 int main(int argc, char** argv) {
   CLI::App app{"Sample a Bezier / NURBS model into differential points and write a .dps store.\n"
-               "MODEL is a built-in name (teapot, sphere8, geomdl_surface01) or a .bpt / .obj file."};
+               "MODEL is a built-in name (teapot, sphere8, geomdl_surface01) or a .bpt / .obj file;\n"
+               "a .ply / .off / .stl mesh or .ply / .xyz point cloud gives one DP per point with estimated\n"
+               "curvature (not simplified: --no-simplify is implied, --check is refused)."};
   std::string model_arg, out_path, codec_arg = "dpq", orient_arg = "outward";
   dp::SamplingParams params;
   bool json = false, quiet = false, no_simplify = false;
@@ -65,6 +69,13 @@ int main(int argc, char** argv) {
                "the worst frame orthonormality error and the holes fraction; exit 3 on NaN/Inf or holes");
   app.add_option("--check-holes-grid", holes_grid, "holes check samples per patch along u and v (default 4 x --grid)")
       ->check(CLI::Range(1, 20000));
+  dp::EstimatorParams estimator;
+  app.add_option("--radius", estimator.radius, "meshes and clouds: curvature fit radius, model units (default: chosen from the data)");
+  app.add_option("--radius-spacings", estimator.radius_spacings, "meshes and clouds: fit radius in sample spacings (default: chosen)");
+  app.add_option("--jet-degree", estimator.degree, "meshes and clouds: degree of the fitted polynomial")
+      ->capture_default_str()->check(CLI::IsMember({2, 3}));
+  app.add_option("--threads", estimator.threads, "meshes and clouds: estimator threads (0: all cores)")
+      ->capture_default_str()->check(CLI::Range(0, 256));
   app.add_flag("--json", json, "print one JSON summary object on stdout");
   app.add_flag("-q,--quiet", quiet, "no progress output on stderr (a bar on a terminal, plain lines otherwise)");
   CLI11_PARSE(app, argc, argv);
@@ -75,6 +86,16 @@ int main(int argc, char** argv) {
   dp::Result<dp::Codec> codec = dp::parse_codec(codec_arg);
   if (!codec) return fail(codec.error());
 
+  if (dp::is_point_set_path(model_arg)) {
+    if (check) {
+      std::fprintf(stderr, "dpbuild: error: --check checks patch models; mesh and cloud inputs are not checked yet\n");
+      return 2;
+    }
+    dp::tools::PointBuildArgs pa{model_arg, out_path, codec.value(), {}, estimator, json, quiet};
+    pa.sampling.epsilon = params.epsilon;
+    pa.sampling.delta = params.delta;
+    return dp::tools::build_point_set_store(pa);
+  }
   const auto t0 = std::chrono::steady_clock::now();
   dp::Result<dp::Model> model = dp::load_model(model_arg);
   if (!model) return fail(model.error());

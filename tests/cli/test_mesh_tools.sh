@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# dpbuild on meshes and point clouds through the real binary: an OFF mesh and
+# an XYZ cloud (an octahedron subdivided onto the unit sphere, written here),
+# the estimator's settings in --json, a readable store, clear refusals.
+set -u
+bin=$1
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+. "$(dirname "$0")/../lib/check.sh"
+
+# A latitude-longitude sphere of radius 2: 40 x 80 vertices plus the poles.
+awk 'BEGIN {
+  pi = 3.14159265358979; nt = 40; np = 80; r = 2;
+  nv = nt * np + 2; nf = 2 * nt * np;
+  print "OFF"; print nv, nf, 0;
+  for (i = 0; i < nt; i++) for (j = 0; j < np; j++) {
+    t = pi * (i + 1) / (nt + 1); p = 2 * pi * j / np;
+    print r * sin(t) * cos(p), r * sin(t) * sin(p), r * cos(t);
+  }
+  print 0, 0, r; print 0, 0, -r;
+  for (i = 0; i + 1 < nt; i++) for (j = 0; j < np; j++) {
+    a = i * np + j; b = i * np + (j + 1) % np; c = (i + 1) * np + (j + 1) % np; d = (i + 1) * np + j;
+    print 3, a, d, c; print 3, a, c, b;
+  }
+  for (j = 0; j < np; j++) { print 3, nt * np, j, (j + 1) % np; print 3, nt * np + 1, (nt - 1) * np + (j + 1) % np, (nt - 1) * np + j; }
+}' > "$tmp/sphere.off"
+awk 'NR > 2 && NF == 3 { print }' "$tmp/sphere.off" > "$tmp/sphere.xyz"
+
+timeout 120 "$bin/dpbuild" "$tmp/sphere.off" -o "$tmp/mesh.dps" --json -q > "$tmp/mesh.json"
+check "OFF mesh build exit 0" test $? -eq 0
+check "one DP per vertex" test "$(json_field "$tmp/mesh.json" dps)" = 3202
+check "kind mesh" test "$(json_field "$tmp/mesh.json" kind)" = '"mesh"'
+check "estimator settings in --json" grep -q '"estimator":{"degree":2,' "$tmp/mesh.json"
+check "not simplified, said so" test "$(json_field "$tmp/mesh.json" simplified)" = false
+timeout 120 "$bin/dpinfo" "$tmp/mesh.dps" --json --verify > "$tmp/info.json"
+check "dpinfo --verify exit 0" test $? -eq 0
+check "dpinfo nonfinite 0" test "$(json_field "$tmp/info.json" nonfinite)" = 0
+check "dpinfo dps 3202" test "$(json_field "$tmp/info.json" dps)" = 3202
+
+timeout 120 "$bin/dpbuild" "$tmp/sphere.xyz" -o "$tmp/cloud.dps" --json -q --radius 0.5 --jet-degree 3 > "$tmp/cloud.json"
+check "XYZ cloud build exit 0" test $? -eq 0
+check "kind cloud" test "$(json_field "$tmp/cloud.json" kind)" = '"cloud"'
+check "the radius asked for is used" grep -q '"radius":0.5,' "$tmp/cloud.json"
+check "degree 3 used" grep -q '"estimator":{"degree":3,' "$tmp/cloud.json"
+check "cloud normals propagated" grep -q '"propagated_normals":true' "$tmp/cloud.json"
+
+printf 'ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n1 1\n' > "$tmp/bad.ply"
+expect_fail "malformed PLY names file and line" 1 "bad.ply:9: too few values" "$bin/dpbuild" "$tmp/bad.ply" -o "$tmp/bad.dps" -q
+check "no store written for a bad input" test ! -e "$tmp/bad.dps"
+expect_fail "--check refused for meshes" 2 "not checked yet" "$bin/dpbuild" "$tmp/sphere.off" -o "$tmp/x.dps" --check -q
+
+echo "mesh tools: $pass passed, $failures failed"
+[ "$failures" -eq 0 ]

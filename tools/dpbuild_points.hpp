@@ -1,0 +1,27 @@
+// dpbuild for meshes and point clouds (.ply .off .stl .xyz): DPs at the
+// input's points with estimated curvature, stored unsimplified.
+#pragma once
+
+#include <dp/codec.hpp>
+#include <dp/curvature_estimate.hpp>
+#include <dp/point_sampling.hpp>
+
+#include <string>
+
+namespace dp::tools {
+
+struct PointBuildArgs {
+  std::string input, output;
+  Codec codec = Codec::dpq;
+  PointSamplingParams sampling;
+  EstimatorParams estimator;
+  bool json = false, quiet = false;
+};
+
+// Reads, estimates, samples, encodes and writes; prints progress on stderr
+// (unless quiet) and one JSON summary on stdout (with json), the estimator's
+// settings and figures included. Returns the process exit status (0, or 1
+// after printing the error).
+int build_point_set_store(const PointBuildArgs& args);
+
+} // namespace dp::tools
