@@ -7,3 +7,9 @@ target_link_libraries(dp_bench_codecs PRIVATE dp_builder benchmark::benchmark)
 # it renders for about a minute).
 add_test(NAME bench.quick COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_results.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(bench.quick PROPERTIES LABELS bench TIMEOUT 300)
+# Curvature estimation throughput (meshes and clouds, 2 threads): run by hand, build/bin/dp_bench_curvature.
+add_executable(dp_bench_curvature bench_curvature.cpp)
+target_link_libraries(dp_bench_curvature PRIVATE dp_mesh benchmark::benchmark)
+# dpbuild on real scans from libcgal-demo (fetched into the build folder; skipped offline).
+add_test(NAME mesh.real_data COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/real_data.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(mesh.real_data PROPERTIES LABELS mesh TIMEOUT 600 SKIP_RETURN_CODE 77)
