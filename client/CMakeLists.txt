@@ -11,12 +11,13 @@ add_library(dp_client STATIC
   src/image_compare.cpp
   src/normal_maps.cpp
   src/reference_mesh.cpp
+  src/reference_point_set.cpp
   src/splat_radius.cpp)
 add_library(dp::client ALIAS dp_client)
 set_target_properties(dp_client PROPERTIES EXPORT_NAME client)
 target_include_directories(dp_client PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(dp_client PUBLIC dp_surface dp_store PRIVATE PkgConfig::STB)
+target_link_libraries(dp_client PUBLIC dp_surface dp_mesh dp_store PRIVATE PkgConfig::STB)
 
 add_library(dp_render STATIC
   src/frame_timing.cpp

@@ -10,6 +10,7 @@
 // camera), Stream (the --connect session), Controls (window input), Outputs.
 #include <dp/camera.hpp>
 #include <dp/codec.hpp>
+#include <dp/mesh_io.hpp>
 #include <dp/model_io.hpp>
 #include <dp/net/endpoint.hpp>
 #include <dp/net/receiver.hpp>
@@ -17,6 +18,8 @@
 #include <dp/render/gl_context.hpp>
 #include <dp/render/image.hpp>
 #include <dp/render/reference_mesh.hpp>
+#include <dp/render/reference_point_set.hpp>
+#include <dp/point_sampling.hpp>
 #include <dp/render/renderer.hpp>
 #include <dp/sampling.hpp>
 #include <dp/store.hpp>
@@ -313,6 +316,20 @@ struct Scene {
   glm::dvec3 origin{0.0}, lo{0.0}, hi{0.0};
 };
 
+// A mesh input (.ply .off .stl) is its own reference surface; a cloud has none.
+void load_mesh_reference(const std::string& path, bool asked, Scene& scene) {
+  Result<PointSet> set = load_point_set(path);
+  Result<ReferenceMesh> m = set ? reference_from_mesh(set.value(), scene.header ? scene.origin : point_set_origin(set.value()))
+                                : Result<ReferenceMesh>(set.error());
+  if (!m) {
+    if (asked) fail(m.error());
+    std::fprintf(stderr, "dpview: no reference path (key 6): %s\n", m.error().describe().c_str());
+    return;
+  }
+  if (!scene.header) scene.origin = point_set_origin(set.value());
+  scene.mesh.emplace(std::move(m.value()));
+}
+
 // The reference surface is tessellated from a local model only when it can
 // be drawn: asked for with --shading reference, or as the extra path (key 6)
 // of a window onto a local store. A streamed model is never needed locally.
@@ -320,6 +337,7 @@ void load_reference(const Options& o, Scene& scene) {
   const bool asked = o.path == Path::reference;
   if (!asked && (o.headless || o.streaming())) return;
   const std::string name = !o.model.empty() ? o.model : scene.header->model_name;
+  if (is_point_set_path(name)) return load_mesh_reference(name, asked, scene);
   Result<Model> model = load_model(name);
   if (!model) {
     if (asked) fail(model.error());

@@ -63,6 +63,8 @@ DifferentialPoint dp_of(const SurfaceFrame& f, const glm::dvec3& origin, double 
 
 } // namespace
 
+glm::dvec3 point_set_origin(const PointSet& set) { return point_origin(bounds_of(set.positions)); }
+
 Result<SampledModel> sample_point_set(const PointSet& set, const CurvatureEstimate& est, const PointSamplingParams& params) {
   if (!(params.epsilon > 0 && params.epsilon <= 1)) return make_error(ErrorCode::invalid_argument, "sample_point_set: epsilon must be in (0, 1]");
   if (!std::isfinite(params.delta)) return make_error(ErrorCode::invalid_argument, "sample_point_set: delta must be finite");
@@ -73,7 +75,7 @@ Result<SampledModel> sample_point_set(const PointSet& set, const CurvatureEstima
   s.delta = params.delta > 0 ? params.delta : k_default_delta_spacings * est.spacing;
   if (!(s.delta > 0)) s.delta = 1.0;
   const Bounds b = bounds_of(set.positions);
-  s.origin = point_origin(b);
+  s.origin = point_set_origin(set);
   const std::vector<std::uint32_t> order = spatial_order(set.positions, b);
   s.dps.reserve(order.size());
   for (std::size_t i = 0; i < order.size(); ++i) {

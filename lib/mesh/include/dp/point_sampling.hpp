@@ -18,9 +18,12 @@ struct PointSamplingParams {
   Rgb8 specular{255, 255, 255};
 };
 
-// The DPs of set (positions relative to origin: the centre of the points'
+// The world point a set's DPs are measured from: the centre of the points'
 // bounds rounded to a multiple of the power of two at or above their
-// diagonal, as model_origin does for patches), ordered by cell of a grid over
+// diagonal, as model_origin does for patches. set must not be empty.
+glm::dvec3 point_set_origin(const PointSet& set);
+
+// The DPs of set (positions relative to point_set_origin(set)), ordered by cell of a grid over
 // the bounds and cut into chunks of at most k_point_chunk_dps
 // (patch_first gives the chunks). grid is 0 and flipped false. Fails when
 // epsilon is outside (0, 1], delta is not finite, est does not match set, or
