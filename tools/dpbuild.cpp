@@ -33,7 +33,7 @@ int fail(const dp::Error& e) {
 int main(int argc, char** argv) {
   CLI::App app{"Sample a Bezier / NURBS model into differential points and write a .dps store.\n"
                "MODEL is a built-in name (teapot, sphere8, geomdl_surface01) or a .bpt / .obj file;\n"
-               "a .ply / .off / .stl mesh or .ply / .xyz point cloud gives one DP per point with estimated\n"
+               "a .ply / .off / .stl mesh or .ply / .xyz / .las point cloud gives one DP per point with estimated\n"
                "curvature (not simplified: --no-simplify is implied, --check is refused)."};
   std::string model_arg, out_path, codec_arg = "dpq", orient_arg = "outward";
   dp::SamplingParams params;

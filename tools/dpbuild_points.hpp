@@ -1,4 +1,4 @@
-// dpbuild for meshes and point clouds (.ply .off .stl .xyz): DPs at the
+// dpbuild for meshes and point clouds (.ply .off .stl .xyz .las): DPs at the
 // input's points with estimated curvature, stored unsimplified.
 #pragma once
 

@@ -1,4 +1,4 @@
-# dp::mesh: triangle meshes and point clouds (PLY, OFF, STL, XYZ readers) and
+# dp::mesh: triangle meshes and point clouds (PLY, OFF, STL, XYZ, LAS readers) and
 # curvature estimated from them (k-d tree neighbourhoods, weighted jet fits,
 # normal orientation by propagation).
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

@@ -2,7 +2,8 @@
 # dpbuild on real scans from Debian's libcgal-demo (fetched with apt-get
 # download into BUILD/cgal-demo, never committed: the data carries no licence
 # of its own): bunny00.off (mesh), kitten.xyz (cloud with normals), hippo1.ply
-# (binary PLY cloud). One row per model in BUILD/real_data.txt: points in, DPs
+# (binary PLY cloud) and urban.las (airborne lidar, LAS 1.2 format 3, from
+# examples.tar.gz). One row per model in BUILD/real_data.txt: points in, DPs
 # out, bytes per DP, estimator radius and noise, seconds. Exit 77 (skipped)
 # when the package cannot be fetched.
 #   real_data.sh BUILD_DIR
@@ -13,11 +14,13 @@ data=$build/cgal-demo
 . "$(dirname "$0")/../lib/check.sh"
 
 fetch() {
-  [ -f "$data/data/meshes/bunny00.off" ] && return 0
+  [ -f "$data/data/meshes/bunny00.off" ] && [ -f "$data/data/urban.las" ] && return 0
   mkdir -p "$data" && cd "$data" || return 1
   timeout 120 apt-get download libcgal-demo > fetch.log 2>&1 || return 1
   dpkg-deb -x libcgal-demo_*.deb pkg && tar xzf pkg/usr/share/doc/libcgal-demo/data.tar.gz \
     data/meshes/bunny00.off data/points_3/kitten.xyz data/points_3/hippo1.ply || return 1
+  tar xzf pkg/usr/share/doc/libcgal-demo/examples.tar.gz examples/Point_set_processing_3/data/urban.las &&
+    mv examples/Point_set_processing_3/data/urban.las data/urban.las && rm -rf examples || return 1
   rm -rf pkg libcgal-demo_*.deb
   cd - > /dev/null
 }
@@ -28,7 +31,7 @@ fi
 
 rows=$build/real_data.txt
 printf '%-10s %-6s %8s %8s %8s %10s %12s %8s\n' model kind points dps B/DP radius_sp noise/spacing seconds > "$rows"
-for f in meshes/bunny00.off:37706 points_3/kitten.xyz:5210 points_3/hippo1.ply:6104; do
+for f in meshes/bunny00.off:37706 points_3/kitten.xyz:5210 points_3/hippo1.ply:6104 urban.las:13511; do
   path=$data/data/${f%%:*}
   want=${f##*:}
   name=$(basename "$path")

@@ -136,3 +136,51 @@ TEST(MeshIo, StlBinaryAndAsciiWeldVertices) {
 
 } // namespace
 } // namespace dp
+
+namespace dp {
+namespace {
+
+// A LAS file: header of the version's size, no VLRs, points (X Y Z ints, rest zero).
+std::string las_file(int minor, int format, std::uint16_t record, const std::vector<std::array<std::int32_t, 3>>& pts,
+                     bool wide_count = false) {
+  const std::uint16_t header = minor >= 4 ? 375 : (minor == 3 ? 235 : 227);
+  std::string s(header, '\0');
+  std::memcpy(s.data(), "LASF", 4);
+  s[24] = 1;
+  s[25] = static_cast<char>(minor);
+  auto at = [&](std::size_t off, auto v) { std::string b; put(b, v, false); std::memcpy(s.data() + off, b.data(), b.size()); };
+  at(94, header);
+  at(96, std::uint32_t(header));
+  s[104] = static_cast<char>(format);
+  at(105, record);
+  at(107, std::uint32_t(wide_count ? 0 : pts.size()));
+  if (wide_count) at(247, std::uint64_t(pts.size()));
+  for (int k = 0; k < 3; ++k) { at(131 + 8 * k, 0.01); at(155 + 8 * k, 100.0 * (k + 1)); }
+  for (const auto& p : pts) {
+    std::string r(record, '\0');
+    for (int k = 0; k < 3; ++k) { std::string b; put(b, p[static_cast<std::size_t>(k)], false); std::memcpy(r.data() + 4 * k, b.data(), 4); }
+    s += r;
+  }
+  return s;
+}
+
+TEST(MeshIo, LasFormatsAndVersions) {
+  const Result<PointSet> a = parse_las(las_file(2, 1, 28, {{{0, 0, 0}}, {{150, -50, 7}}}), "a.las");
+  ASSERT_TRUE(a.ok()) << err_of(a);
+  ASSERT_EQ(a.value().positions.size(), 2u);
+  EXPECT_NEAR(a.value().positions[1].x, 101.5, 1e-12);
+  EXPECT_NEAR(a.value().positions[1].y, 199.5, 1e-12);
+  EXPECT_NEAR(a.value().positions[1].z, 300.07, 1e-12);
+  const Result<PointSet> b = parse_las(las_file(4, 6, 30, {{{1, 2, 3}}}, true), "b.las");
+  ASSERT_TRUE(b.ok()) << err_of(b);
+  EXPECT_EQ(b.value().positions.size(), 1u);
+  EXPECT_NE(err_of(parse_las(las_file(2, 1 | 0x80, 28, {{{0, 0, 0}}}), "c.laz")).find("c.laz: byte 104: LAZ"), std::string::npos);
+  EXPECT_NE(err_of(parse_las(las_file(5, 1, 28, {{{0, 0, 0}}}), "d.las")).find("LAS version 1.5"), std::string::npos);
+  EXPECT_NE(err_of(parse_las(las_file(2, 1, 20, {{{0, 0, 0}}}), "e.las")).find("record length 20 below format 1's 28"), std::string::npos);
+  const std::string t = las_file(2, 0, 20, {{{0, 0, 0}}, {{1, 1, 1}}});
+  EXPECT_NE(err_of(parse_las(t.substr(0, t.size() - 1), "t.las")).find("2 points promised, the file holds 1"), std::string::npos);
+  EXPECT_NE(err_of(parse_las("LASX", "x.las")).find("bad_magic"), std::string::npos);
+}
+
+} // namespace
+} // namespace dp

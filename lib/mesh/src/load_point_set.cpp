@@ -20,7 +20,7 @@ std::string lower_extension(const std::string& path) {
 
 bool is_point_set_path(const std::string& path) {
   const std::string ext = lower_extension(path);
-  return ext == ".ply" || ext == ".off" || ext == ".stl" || ext == ".xyz";
+  return ext == ".ply" || ext == ".off" || ext == ".stl" || ext == ".xyz" || ext == ".las" || ext == ".laz";
 }
 
 Result<PointSet> load_point_set(const std::string& path) {
@@ -33,6 +33,7 @@ Result<PointSet> load_point_set(const std::string& path) {
   if (ext == ".off") return parse_off(bytes, path);
   if (ext == ".stl") return parse_stl(bytes, path);
   if (ext == ".xyz") return parse_xyz(bytes, path);
+  if (ext == ".las" || ext == ".laz") return parse_las(bytes, path);
   return make_error(ErrorCode::invalid_argument, path + ": not a .ply, .off, .stl or .xyz file");
 }
 

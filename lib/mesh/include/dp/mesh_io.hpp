@@ -1,5 +1,5 @@
 // Reading triangle meshes and point clouds: PLY (ASCII, binary little and big
-// endian), OFF, STL (binary and ASCII), XYZ.
+// endian), OFF, STL (binary and ASCII), XYZ, LAS.
 //
 // Every error names the source and where: "bunny.ply:12: ..." for a line of
 // text, "bunny.ply: byte 4711: ..." in binary data. A set is returned whole or
@@ -36,7 +36,12 @@ Result<PointSet> parse_stl(std::string_view bytes, std::string_view source);
 // on every line; blank lines and '#' comments skipped.
 Result<PointSet> parse_xyz(std::string_view text, std::string_view source);
 
-// True when the path's extension is one of .ply .off .stl .xyz (any case).
+// LAS 1.0 to 1.4, uncompressed point data formats 0 to 10: X Y Z of every
+// record, scaled and offset as the header says (other fields skipped). LAZ
+// (compressed) input is refused with unsupported_version: Debian has no LASzip.
+Result<PointSet> parse_las(std::string_view bytes, std::string_view source);
+
+// True when the path's extension is one of .ply .off .stl .xyz .las .laz (any case).
 bool is_point_set_path(const std::string& path);
 
 // Reads the file and parses it by extension; io errors name the path.
