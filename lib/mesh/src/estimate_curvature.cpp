@@ -17,11 +17,11 @@
 namespace dp {
 namespace {
 
-using detail::Neighbour;
+using mesh_detail::Neighbour;
 
 constexpr std::size_t k_spacing_rank = 8;
 
-double spacing_with(const std::vector<glm::dvec3>& points, const detail::PointIndex& index) {
+double spacing_with(const std::vector<glm::dvec3>& points, const mesh_detail::PointIndex& index) {
   const std::size_t stride = std::max<std::size_t>(1, points.size() / 20000);
   std::vector<double> d;
   std::vector<Neighbour> nb;
@@ -35,7 +35,7 @@ double spacing_with(const std::vector<glm::dvec3>& points, const detail::PointIn
 }
 
 // The neighbourhood of p: within radius, or the nearest `needed` where the radius holds fewer.
-double neighbourhood(const detail::PointIndex& index, const glm::dvec3& p, double radius, std::size_t needed,
+double neighbourhood(const mesh_detail::PointIndex& index, const glm::dvec3& p, double radius, std::size_t needed,
                      std::vector<Neighbour>& nb) {
   index.within(p, radius, nb);
   if (nb.size() >= needed) return radius;
@@ -47,13 +47,13 @@ SurfaceFrame flat_frame(const glm::dvec3& p, const glm::dvec3& n) {
   SurfaceFrame f;
   f.position = p;
   f.normal = glm::length(n) > 0 ? n : glm::dvec3(0, 0, 1);
-  detail::tangent_basis(f.normal, f.dir_u, f.dir_v);
+  mesh_detail::tangent_basis(f.normal, f.dir_u, f.dir_v);
   return f;
 }
 
 struct Setup {
   const std::vector<glm::dvec3>& points;
-  const detail::PointIndex& index;
+  const mesh_detail::PointIndex& index;
   double radius;
   std::size_t needed;
   int threads;
@@ -61,17 +61,17 @@ struct Setup {
 
 // Unit normals to start from, one per point (zero where none can be had).
 std::vector<glm::dvec3> initial_normals(const PointSet& set, const Setup& s, bool& propagated) {
-  std::vector<glm::dvec3> n = set.is_mesh() ? detail::mesh_vertex_normals(set) : set.normals;
+  std::vector<glm::dvec3> n = set.is_mesh() ? mesh_detail::mesh_vertex_normals(set) : set.normals;
   propagated = n.empty();
   n.resize(set.positions.size(), glm::dvec3(0.0));
-  detail::parallel_for(n.size(), s.threads, [&](std::size_t i) {
+  mesh_detail::parallel_for(n.size(), s.threads, [&](std::size_t i) {
     const double len = glm::length(n[i]);
     if (len > 0 && std::isfinite(len)) { n[i] /= len; return; }
     thread_local std::vector<Neighbour> nb;
     const double support = neighbourhood(s.index, s.points[i], s.radius, s.needed, nb);
-    n[i] = detail::pca_normal(s.points, nb, s.points[i], support);
+    n[i] = mesh_detail::pca_normal(s.points, nb, s.points[i], support);
   });
-  if (propagated) detail::orient_by_propagation(s.points, s.index, n);
+  if (propagated) mesh_detail::orient_by_propagation(s.points, s.index, n);
   return n;
 }
 
@@ -83,7 +83,7 @@ bool fit_point(const Setup& s, const EstimatorParams& params, const glm::dvec3& 
   bool ok = false;
   for (int pass = 0; pass < params.passes; ++pass) {
     SurfaceFrame f;
-    if (!detail::jet_frame(s.points, nb, s.points[i], axis, support, params.degree, f)) break;
+    if (!mesh_detail::jet_frame(s.points, nb, s.points[i], axis, support, params.degree, f)) break;
     out = f;
     axis = f.normal;
     ok = true;
@@ -105,21 +105,21 @@ std::optional<Error> check_params(const PointSet& set, const EstimatorParams& p)
 
 double estimate_spacing(const std::vector<glm::dvec3>& positions) {
   if (positions.size() < 2) return 0.0;
-  const detail::PointIndex index(positions);
+  const mesh_detail::PointIndex index(positions);
   return spacing_with(positions, index);
 }
 
 Result<CurvatureEstimate> estimate_curvature(const PointSet& set, const EstimatorParams& params) {
   if (auto err = check_params(set, params)) return *err;
   CurvatureEstimate est;
-  const detail::PointIndex index(set.positions);
+  const mesh_detail::PointIndex index(set.positions);
   est.spacing = spacing_with(set.positions, index);
   if (params.radius > 0) {
     est.radius = params.radius;
   } else if (params.radius_spacings > 0) {
     est.radius = params.radius_spacings * est.spacing;
   } else {
-    const detail::RadiusChoice c = detail::choose_radius(set.positions, index, est.spacing, params.degree);
+    const mesh_detail::RadiusChoice c = mesh_detail::choose_radius(set.positions, index, est.spacing, params.degree);
     est.radius = c.spacings * est.spacing;
     est.noise = c.noise;
   }
@@ -130,7 +130,7 @@ Result<CurvatureEstimate> estimate_curvature(const PointSet& set, const Estimato
   const std::vector<glm::dvec3> start = initial_normals(set, s, est.propagated_normals);
   est.frames.resize(set.positions.size());
   std::atomic<std::size_t> fallbacks{0};
-  detail::parallel_for(set.positions.size(), est.threads, [&](std::size_t i) {
+  mesh_detail::parallel_for(set.positions.size(), est.threads, [&](std::size_t i) {
     if (!fit_point(s, params, start[i], i, est.frames[i])) {
       est.frames[i] = flat_frame(set.positions[i], start[i]);
       fallbacks.fetch_add(1, std::memory_order_relaxed);

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-namespace dp::detail {
+namespace dp::mesh_detail {
 
 // Appends the fan (i0, ik, ik+1) of one polygon to set.triangles. Returns an
 // empty string, or what is wrong (fewer than 3 indices, an index out of range).
@@ -22,4 +22,4 @@ inline std::string add_polygon(PointSet& set, const std::vector<std::int64_t>& i
   return {};
 }
 
-} // namespace dp::detail
+} // namespace dp::mesh_detail

@@ -6,7 +6,7 @@
 
 #include <cmath>
 
-namespace dp::detail {
+namespace dp::mesh_detail {
 
 std::vector<glm::dvec3> mesh_vertex_normals(const PointSet& mesh) {
   std::vector<glm::dvec3> n(mesh.positions.size(), glm::dvec3(0.0));
@@ -49,4 +49,4 @@ glm::dvec3 pca_normal(const std::vector<glm::dvec3>& points, const std::vector<N
   return len > 0 && std::isfinite(len) ? n / len : glm::dvec3(0.0);
 }
 
-} // namespace dp::detail
+} // namespace dp::mesh_detail

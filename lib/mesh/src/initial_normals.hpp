@@ -8,7 +8,7 @@
 
 #include <vector>
 
-namespace dp::detail {
+namespace dp::mesh_detail {
 
 // Area-weighted triangle normals summed at each vertex (following the
 // winding); zero at a vertex no triangle with area touches.
@@ -26,4 +26,4 @@ glm::dvec3 pca_normal(const std::vector<glm::dvec3>& points, const std::vector<N
 // to agree with its tree parent's. Zero normals are left as they are.
 void orient_by_propagation(const std::vector<glm::dvec3>& points, const PointIndex& index, std::vector<glm::dvec3>& normals);
 
-} // namespace dp::detail
+} // namespace dp::mesh_detail

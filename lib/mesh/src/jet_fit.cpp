@@ -6,7 +6,7 @@
 
 #include <cmath>
 
-namespace dp::detail {
+namespace dp::mesh_detail {
 namespace {
 
 int coefficient_count(int degree) { return degree == 3 ? 10 : 6; }
@@ -119,4 +119,4 @@ bool jet_frame(const std::vector<glm::dvec3>& points, const std::vector<Neighbou
                      : fit_fixed<6>(points, neighbours, p, axis, support, degree, frame, residual);
 }
 
-} // namespace dp::detail
+} // namespace dp::mesh_detail

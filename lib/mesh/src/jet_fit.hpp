@@ -8,7 +8,7 @@
 
 #include <vector>
 
-namespace dp::detail {
+namespace dp::mesh_detail {
 
 // Fits f of the given degree (2 or 3) to the neighbours of point p, in the
 // frame whose height axis is the unit vector axis, with weights
@@ -24,4 +24,4 @@ bool jet_frame(const std::vector<glm::dvec3>& points, const std::vector<Neighbou
 // Two unit vectors completing the unit vector n to a right-handed frame (t1 x t2 = n).
 void tangent_basis(const glm::dvec3& n, glm::dvec3& t1, glm::dvec3& t2);
 
-} // namespace dp::detail
+} // namespace dp::mesh_detail

@@ -10,7 +10,7 @@
 namespace dp {
 namespace {
 
-using detail::byte_error;
+using mesh_detail::byte_error;
 
 // A little-endian value of type T at byte at (in range: the caller checks).
 template <class T>

@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <queue>
 
-namespace dp::detail {
+namespace dp::mesh_detail {
 namespace {
 
 struct Edge {
@@ -52,4 +52,4 @@ void orient_by_propagation(const std::vector<glm::dvec3>& points, const PointInd
   }
 }
 
-} // namespace dp::detail
+} // namespace dp::mesh_detail

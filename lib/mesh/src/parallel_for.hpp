@@ -7,7 +7,7 @@
 #include <thread>
 #include <vector>
 
-namespace dp::detail {
+namespace dp::mesh_detail {
 
 // threads >= 1; fn must be safe to call from several threads for distinct i.
 template <class Fn>
@@ -23,4 +23,4 @@ void parallel_for(std::size_t n, int threads, const Fn& fn) {
   work();
 }
 
-} // namespace dp::detail
+} // namespace dp::mesh_detail

@@ -12,8 +12,8 @@
 namespace dp {
 namespace {
 
-using detail::byte_error;
-using detail::line_error;
+using mesh_detail::byte_error;
+using mesh_detail::line_error;
 
 enum class Format { ascii, binary_le, binary_be };
 enum class Scalar { i8, u8, i16, u16, i32, u32, f32, f64 };
@@ -95,7 +95,7 @@ std::string header_line(const std::vector<std::string_view>& t, Header& h, bool&
   }
   if (t[0] == "element") {
     std::uint64_t n = 0;
-    if (t.size() != 3 || !detail::parse_count(t[2], n)) return "expected 'element NAME COUNT'";
+    if (t.size() != 3 || !mesh_detail::parse_count(t[2], n)) return "expected 'element NAME COUNT'";
     h.elements.push_back(Element{std::string(t[1]), n, {}});
     return {};
   }
@@ -114,7 +114,7 @@ std::string header_line(const std::vector<std::string_view>& t, Header& h, bool&
 Result<Header> parse_header(std::string_view bytes, std::string_view source) {
   if (bytes.substr(0, 4) != "ply\n" && bytes.substr(0, 5) != "ply\r\n")
     return byte_error(ErrorCode::bad_magic, source, 0, "not a PLY file (no 'ply' line)");
-  detail::LineReader lines(bytes);
+  mesh_detail::LineReader lines(bytes);
   std::vector<std::string_view> t;
   lines.next(t, 0);
   Header h;
@@ -192,7 +192,7 @@ private:
   std::optional<Error> read_text(Scalar s, double& out) {
     if (next_token_ >= tokens_.size()) return line_error(source_, line(), "too few values on the line");
     const std::string_view tok = tokens_[next_token_++];
-    if (!detail::parse_double(tok, out)) return line_error(source_, line(), "'" + std::string(tok) + "' is not a finite number");
+    if (!mesh_detail::parse_double(tok, out)) return line_error(source_, line(), "'" + std::string(tok) + "' is not a finite number");
     if (is_integer(s) && out != std::floor(out)) return line_error(source_, line(), "'" + std::string(tok) + "' is not an integer");
     return std::nullopt;
   }
@@ -202,7 +202,7 @@ private:
   Format format_;
   std::size_t pos_;
   std::string_view source_;
-  detail::LineReader lines_;
+  mesh_detail::LineReader lines_;
   int line_base_;
   std::vector<std::string_view> tokens_;
   std::size_t next_token_ = 0;
@@ -281,7 +281,7 @@ std::optional<Error> read_instance(Body& body, const Element& e, const Targets& 
       if (keep) st.polygon.push_back(idx >= -1e18 && idx <= 1e18 ? static_cast<std::int64_t>(idx) : -1);
     }
     if (keep) {
-      if (std::string what = detail::add_polygon(st.set, st.polygon); !what.empty())
+      if (std::string what = mesh_detail::add_polygon(st.set, st.polygon); !what.empty())
         return body.ascii() ? line_error(source, body.line(), what) : byte_error(ErrorCode::out_of_range, source, at, what);
     }
   }

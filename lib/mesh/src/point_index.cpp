@@ -3,7 +3,7 @@
 
 #include <nanoflann.hpp>
 
-namespace dp::detail {
+namespace dp::mesh_detail {
 namespace {
 
 struct Adaptor {
@@ -50,4 +50,4 @@ void PointIndex::nearest(const glm::dvec3& p, std::size_t k, std::vector<Neighbo
   for (std::size_t i = 0; i < n; ++i) out.push_back({idx[i], d2[i]});
 }
 
-} // namespace dp::detail
+} // namespace dp::mesh_detail

@@ -8,7 +8,7 @@
 #include <memory>
 #include <vector>
 
-namespace dp::detail {
+namespace dp::mesh_detail {
 
 struct Neighbour {
   std::uint32_t index;
@@ -32,4 +32,4 @@ private:
   std::unique_ptr<Impl> impl_;
 };
 
-} // namespace dp::detail
+} // namespace dp::mesh_detail

@@ -9,7 +9,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace dp::detail {
+namespace dp::mesh_detail {
 namespace {
 
 // Error model, relative to the largest curvature k, of a fit at s spacings h:
@@ -69,4 +69,4 @@ RadiusChoice choose_radius(const std::vector<glm::dvec3>& points, const PointInd
   return c;
 }
 
-} // namespace dp::detail
+} // namespace dp::mesh_detail

@@ -7,7 +7,7 @@
 
 #include <vector>
 
-namespace dp::detail {
+namespace dp::mesh_detail {
 
 struct RadiusChoice {
   double spacings = 0; // the radius in sample spacings
@@ -23,4 +23,4 @@ inline constexpr double k_max_radius_spacings = 20.0;
 // k_min_radius_spacings, up to three pilot rounds on at most 1000 points.
 RadiusChoice choose_radius(const std::vector<glm::dvec3>& points, const PointIndex& index, double spacing, int degree);
 
-} // namespace dp::detail
+} // namespace dp::mesh_detail

@@ -10,7 +10,7 @@
 #include <string_view>
 #include <vector>
 
-namespace dp::detail {
+namespace dp::mesh_detail {
 
 // The whitespace-separated tokens of one line (comment from `comment` on dropped).
 inline std::vector<std::string_view> split_tokens(std::string_view line, char comment = '#') {
@@ -78,4 +78,4 @@ inline Error byte_error(ErrorCode code, std::string_view source, std::size_t off
   return make_error(code, std::string(source) + ": byte " + std::to_string(offset) + ": " + what);
 }
 
-} // namespace dp::detail
+} // namespace dp::mesh_detail

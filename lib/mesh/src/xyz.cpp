@@ -6,22 +6,22 @@
 namespace dp {
 
 Result<PointSet> parse_xyz(std::string_view text, std::string_view source) {
-  detail::LineReader lines(text);
+  mesh_detail::LineReader lines(text);
   std::vector<std::string_view> t;
   PointSet set;
   std::size_t columns = 0;
   while (lines.next_nonempty(t)) {
     if (columns == 0) {
       if (t.size() != 3 && t.size() != 6)
-        return detail::line_error(source, lines.line(), "expected 3 or 6 numbers, got " + std::to_string(t.size()));
+        return mesh_detail::line_error(source, lines.line(), "expected 3 or 6 numbers, got " + std::to_string(t.size()));
       columns = t.size();
     } else if (t.size() != columns) {
-      return detail::line_error(source, lines.line(), "expected " + std::to_string(columns) + " numbers like the first line, got " + std::to_string(t.size()));
+      return mesh_detail::line_error(source, lines.line(), "expected " + std::to_string(columns) + " numbers like the first line, got " + std::to_string(t.size()));
     }
     double v[6] = {};
     for (std::size_t i = 0; i < columns; ++i)
-      if (!detail::parse_double(t[i], v[i]))
-        return detail::line_error(source, lines.line(), "'" + std::string(t[i]) + "' is not a finite number");
+      if (!mesh_detail::parse_double(t[i], v[i]))
+        return mesh_detail::line_error(source, lines.line(), "'" + std::string(t[i]) + "' is not a finite number");
     set.positions.push_back({v[0], v[1], v[2]});
     if (columns == 6) set.normals.push_back({v[3], v[4], v[5]});
   }
