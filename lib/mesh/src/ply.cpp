@@ -5,6 +5,7 @@
 
 #include <dp/mesh_io.hpp>
 
+#include <algorithm>
 #include <bit>
 #include <cstring>
 #include <optional>
@@ -125,7 +126,8 @@ Result<Header> parse_header(std::string_view bytes, std::string_view source) {
     if (std::string what = header_line(t, h, seen_format, done); !what.empty())
       return line_error(source, lines.line(), what);
   }
-  h.body = lines.offset();
+  // No newline after end_header puts the reader one past the end: clamp, so no offset exceeds the size.
+  h.body = std::min(lines.offset(), bytes.size());
   h.body_line = lines.line();
   return h;
 }
