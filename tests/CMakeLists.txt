@@ -3,13 +3,16 @@ include(GoogleTest)
 # All unit tests in one binary: one link step, one discovery pass.
 file(GLOB unit_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
 add_executable(dp_unit_tests ${unit_sources})
-target_link_libraries(dp_unit_tests PRIVATE dp_builder dp_simplify dp_client dp_protocol dp_server GTest::gtest_main)
+target_link_libraries(dp_unit_tests PRIVATE dp_mesh dp_builder dp_simplify dp_client dp_protocol dp_server GTest::gtest_main)
 target_compile_definitions(dp_unit_tests PRIVATE DP_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/data/models")
-gtest_discover_tests(dp_unit_tests TEST_FILTER "-SimplifyTeapot.*" PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(dp_unit_tests TEST_FILTER "-SimplifyTeapot.*:CurvatureCloud.*" PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
 # The full-size teapot simplification: too slow for the sanitizer pass, so not labelled unit.
 add_test(NAME simplify.teapot COMMAND dp_unit_tests --gtest_filter=SimplifyTeapot.*)
 set_tests_properties(simplify.teapot PROPERTIES LABELS simplify ENVIRONMENT DP_SLOW_TESTS=1 TIMEOUT 600)
+# The estimator on 100k-point torus clouds against ground truth: seconds each, so not labelled unit.
+add_test(NAME mesh.curvature_clouds COMMAND dp_unit_tests --gtest_filter=CurvatureCloud.*)
+set_tests_properties(mesh.curvature_clouds PROPERTIES LABELS mesh TIMEOUT 600)
 
 # Command-line behaviour of the tools, through their real binaries.
 # find_package(dpstream) from a separate project against an installed copy.
@@ -21,6 +24,8 @@ set_tests_properties(cmake.no_client PROPERTIES LABELS build TIMEOUT 1200)
 
 add_test(NAME cli.tools COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_tools.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(cli.tools PROPERTIES LABELS cli TIMEOUT 300)
+add_test(NAME cli.mesh_tools COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_mesh_tools.sh ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties(cli.mesh_tools PROPERTIES LABELS cli TIMEOUT 300)
 
 # Headless OpenGL render tests (EGL; llvmpipe without a GPU). Not run under the
 # sanitizers (Mesa's driver is not instrumented), so labelled `render`, not `unit`.
