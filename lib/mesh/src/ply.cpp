@@ -303,8 +303,11 @@ std::optional<Error> read_element(Body& body, const Element& e, ReadState& st, s
   if (e.name == "face" && t.faces < 0)
     return make_error(ErrorCode::parse, std::string(source) + ": element face has no vertex_indices list");
   const std::size_t min = min_instance_size(e, body.ascii());
-  if (min == 0 && e.count > 0)
-    return make_error(ErrorCode::parse, std::string(source) + ": element " + e.name + " has no properties");
+  if (min == 0) {
+    if (e.count > 0)
+      return make_error(ErrorCode::parse, std::string(source) + ": element " + e.name + " has no properties");
+    return std::nullopt; // no properties and no instances: nothing to read
+  }
   if (e.count > body.bytes_left() / min || (is_vertex && e.count > 0xFFFFFFFFull))
     return make_error(ErrorCode::truncated, std::string(source) + ": element " + e.name + " promises " +
                                                 std::to_string(e.count) + " instances, more than the file holds");

@@ -53,6 +53,8 @@ inline std::vector<TextLine> split_lines(std::string_view text, bool backslash_c
     if (!continuing && lines.back().tokens.empty()) lines.pop_back();
     if (end == text.size()) break;
   }
+  // A continuation on the last line leaves a line that may hold no token.
+  if (!lines.empty() && lines.back().tokens.empty()) lines.pop_back();
   return lines;
 }
 
