@@ -14,40 +14,27 @@
 
 namespace dp {
 
-// Evaluated k_block_rows rows at a time: the derivatives (144 B a point) are
-// only needed until the normal is taken, so the scratch stays a few MB at any
-// grid instead of 144 B per sample (181 MB a patch at the witnesses of grid
-// 280). evaluate_grid computes each point alone, so the blocks change no bit.
+// Through for_each_cell_centre: the derivatives (144 B a point) are only
+// needed until the normal is taken, so the scratch stays a few MB at any grid
+// instead of 144 B per sample (181 MB a patch at the witnesses of grid 280).
 Status sample_surface(const Patch& patch, int grid, bool flip, std::vector<SurfaceSample>& out) {
-  constexpr std::size_t k_block_rows = 16;
   const std::size_t n = std::size_t(grid);
-  std::vector<double> us(n), vs(n);
-  const double du = (patch.u1 - patch.u0) / double(n), dv = (patch.v1 - patch.v0) / double(n);
-  for (std::size_t i = 0; i < n; ++i) us[i] = patch.u0 + (double(i) + 0.5) * du;
-  for (std::size_t j = 0; j < n; ++j) vs[j] = patch.v0 + (double(j) + 0.5) * dv;
-  std::vector<SurfaceDerivatives> derivs(std::min(n, k_block_rows) * n);
   out.resize(n * n);
   const int orientation = flip ? -1 : 1;
-  for (std::size_t i0 = 0; i0 < n; i0 += k_block_rows) {
-    const std::size_t rows = std::min(k_block_rows, n - i0);
-    evaluate_grid(patch, std::span<const double>(us).subspan(i0, rows), vs,
-                  std::span<SurfaceDerivatives>(derivs).first(rows * n));
-    for (std::size_t i = i0; i < i0 + rows; ++i)
-      for (std::size_t j = 0; j < n; ++j) {
-        const SurfaceDerivatives& d = derivs[(i - i0) * n + j];
-        glm::dvec3 normal = glm::cross(d.pu, d.pv) * double(orientation);
-        const double len = glm::length(normal);
-        if (len > 1e-10 * (glm::dot(d.pu, d.pu) + glm::dot(d.pv, d.pv)) && std::isfinite(len)) {
-          normal /= len;
-        } else {
-          Result<SurfaceFrame> f = surface_frame(patch, us[i], vs[j], orientation);
-          if (!f) return f.error();
-          normal = f.value().normal;
-        }
-        out[i * n + j] = SurfaceSample{glm::vec3(d.p), glm::vec3(normal)};
-      }
-  }
-  return {};
+  return for_each_cell_centre(patch, n, [&](std::size_t i, std::size_t j, double u, double v,
+                                            const SurfaceDerivatives& d) -> Status {
+    glm::dvec3 normal = glm::cross(d.pu, d.pv) * double(orientation);
+    const double len = glm::length(normal);
+    if (len > 1e-10 * (glm::dot(d.pu, d.pu) + glm::dot(d.pv, d.pv)) && std::isfinite(len)) {
+      normal /= len;
+    } else {
+      Result<SurfaceFrame> f = surface_frame(patch, u, v, orientation);
+      if (!f) return f.error();
+      normal = f.value().normal;
+    }
+    out[i * n + j] = SurfaceSample{glm::vec3(d.p), glm::vec3(normal)};
+    return {};
+  });
 }
 
 CoverageTolerance default_coverage_tolerance(double diagonal, double epsilon) {

@@ -101,36 +101,25 @@ double median_spacing(const SampledModel& s, std::size_t n) {
 // slots of volume_terms. Touches nothing else, so patches may run concurrently.
 Status sample_patch(const Patch& patch, std::size_t pi, const SamplingParams& params,
                     std::vector<DifferentialPoint>& dps, std::vector<double>& volume_terms) {
-  constexpr std::size_t k_block_rows = 16; // derivatives (144 B a point) a block of rows at a time
   const std::size_t n = std::size_t(params.grid), first = pi * n * n;
-  std::vector<double> us(n), vs(n);
   const double du = (patch.u1 - patch.u0) / double(n), dv = (patch.v1 - patch.v0) / double(n);
-  for (std::size_t i = 0; i < n; ++i) us[i] = patch.u0 + (double(i) + 0.5) * du;
-  for (std::size_t j = 0; j < n; ++j) vs[j] = patch.v0 + (double(j) + 0.5) * dv;
-  std::vector<SurfaceDerivatives> derivs(std::min(n, k_block_rows) * n);
-  for (std::size_t i0 = 0; i0 < n; i0 += k_block_rows) {
-    const std::size_t rows = std::min(k_block_rows, n - i0);
-    evaluate_grid(patch, std::span<const double>(us).subspan(i0, rows), vs,
-                  std::span<SurfaceDerivatives>(derivs).first(rows * n));
-    for (std::size_t i = i0; i < i0 + rows; ++i)
-      for (std::size_t j = 0; j < n; ++j) {
-        const SurfaceDerivatives& d = derivs[(i - i0) * n + j];
-        SurfaceFrame frame;
-        if (!frame_from_derivatives(d, 1, frame)) {
-          Result<SurfaceFrame> r = surface_frame(patch, us[i], vs[j], 1);
-          if (!r) return make_error(r.error().code, "patch " + std::to_string(pi) + ": " + r.error().message);
-          frame = r.value();
-        }
-        volume_terms[first + i * n + j] = glm::dot(d.p, glm::cross(d.pu, d.pv)) * du * dv;
-        const DifferentialPoint dp = to_dp(frame, params);
-        if (!is_finite(dp))
-          return make_error(ErrorCode::non_finite, "patch " + std::to_string(pi) + ": sample at (u,v) = (" +
-                                                       std::to_string(us[i]) + ", " + std::to_string(vs[j]) +
-                                                       ") does not fit in float32");
-        dps[first + i * n + j] = dp;
-      }
-  }
-  return {};
+  return for_each_cell_centre(patch, n, [&](std::size_t i, std::size_t j, double u, double v,
+                                            const SurfaceDerivatives& d) -> Status {
+    SurfaceFrame frame;
+    if (!frame_from_derivatives(d, 1, frame)) {
+      Result<SurfaceFrame> r = surface_frame(patch, u, v, 1);
+      if (!r) return make_error(r.error().code, "patch " + std::to_string(pi) + ": " + r.error().message);
+      frame = r.value();
+    }
+    volume_terms[first + i * n + j] = glm::dot(d.p, glm::cross(d.pu, d.pv)) * du * dv;
+    const DifferentialPoint dp = to_dp(frame, params);
+    if (!is_finite(dp))
+      return make_error(ErrorCode::non_finite, "patch " + std::to_string(pi) + ": sample at (u,v) = (" +
+                                                   std::to_string(u) + ", " + std::to_string(v) +
+                                                   ") does not fit in float32");
+    dps[first + i * n + j] = dp;
+    return {};
+  });
 }
 
 } // namespace
