@@ -65,20 +65,15 @@ verdict_is() { local want=$1 status=0; shift; "$@" || status=$?; test "$status" 
 for light in both diffuse; do
   check "reference render exit 0 ($light)" timeout 120 "$bin/dpview" --headless --store "$tmp/s.dps" --size 160x120 \
     --shading reference --light "$light" --out "$tmp/reference_$light.png" --normals-out "$tmp/reference.pfm"
-  for shading in dp dp-analytic; do
+  # dp paths accepted (0); the mutation check: the same acceptance rejects (1) every splat on the same samples.
+  for case in dp:0 dp-analytic:0 ellipse:1 rect:1 square:1; do
+    shading=${case%:*} want=${case#*:}
+    what=$([ "$want" = 0 ] && echo "accepted" || echo "rejected (mutation)")
     check "$shading render ($light)" render_against_reference "$shading" "$light"
-    check "$shading against reference ($light): interior $(json_field "$tmp/${shading}_$light.json" psnr_interior) dB" \
-      verdict_is 0 dp_picture_verdict "$light" "$tmp/${shading}_$light.json"
-    check "$shading normals: mean $(json_field "$tmp/$shading.n.json" mean_degrees) degrees" \
-      verdict_is 0 dp_normals_verdict "$tmp/$shading.n.json"
-  done
-  # The mutation check: the same acceptance rejects every splat on the same samples.
-  for shading in ellipse rect square; do
-    check "$shading render ($light)" render_against_reference "$shading" "$light"
-    check "mutation: $shading picture rejected ($light, interior $(json_field "$tmp/${shading}_$light.json" psnr_interior) dB)" \
-      verdict_is 1 dp_picture_verdict "$light" "$tmp/${shading}_$light.json"
-    check "mutation: $shading normals rejected (mean $(json_field "$tmp/$shading.n.json" mean_degrees) degrees)" \
-      verdict_is 1 dp_normals_verdict "$tmp/$shading.n.json"
+    check "$shading picture $what ($light, interior $(json_field "$tmp/${shading}_$light.json" psnr_interior) dB)" \
+      verdict_is "$want" dp_picture_verdict "$light" "$tmp/${shading}_$light.json"
+    check "$shading normals $what (mean $(json_field "$tmp/$shading.n.json" mean_degrees) degrees)" \
+      verdict_is "$want" dp_normals_verdict "$tmp/$shading.n.json"
   done
 done
 expect_fail "missing image: exit 1, named" 1 "missing.png" "$bin/dpcompare" "$tmp/dp.png" "$tmp/missing.png"
