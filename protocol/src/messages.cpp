@@ -257,9 +257,11 @@ Result<Message> decode_model_info(PayloadReader& r) {
   r.get(h.dp_count, "dp_count");
   r.get(h.patch_count, "patch_count");
   r.get_finite(h.epsilon, "epsilon");
-  r.check(h.epsilon > 0.0 && h.epsilon <= 1.0, "epsilon", "is outside (0, 1]");
   r.get_finite(h.delta, "delta");
-  r.check(h.delta > 0.0, "delta", "is not positive");
+  if (!r.failed()) {
+    const Status s = validate_epsilon_delta(h.epsilon, h.delta);
+    r.check(s.ok(), "epsilon/delta", s ? "" : s.error().message);
+  }
   r.get_vec3(h.bounds_min, "bounds_min");
   r.get_vec3(h.bounds_max, "bounds_max");
   r.get_vec3(h.origin, "origin");

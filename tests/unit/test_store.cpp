@@ -179,6 +179,32 @@ TEST(Store, OriginRoundTripsAndMustBeFinite) {
   EXPECT_EQ(serialize_store(contents).error().code, ErrorCode::invalid_argument);
 }
 
+// delta sizes every decoded rectangle in float: a finite double beyond
+// float's range decoded as an infinite half width (found by fuzz_store).
+TEST(Store, DeltaBeyondFloatRangeIsRefused) {
+  const Built b = build("sphere8", 3);
+  StoreContents contents = build_store_contents(b.sampled, "sphere8", Codec::raw).value();
+  const double delta = contents.header.delta;
+  std::vector<std::uint8_t> bytes = serialize_store(contents).value();
+  std::size_t at = 0;
+  for (std::size_t i = 0; i + 8 <= k_store_header_bytes; ++i)
+    if (std::memcmp(bytes.data() + i, &delta, 8) == 0) at = i;
+  ASSERT_NE(at, 0u) << "delta not found in the header";
+  const double huge = 1e300;
+  std::memcpy(bytes.data() + at, &huge, 8);
+  const std::uint64_t sum = checksum64(std::span(bytes.data(), k_store_header_bytes - 8));
+  std::memcpy(bytes.data() + k_store_header_bytes - 8, &sum, 8);
+  Result<StoreView> refused = StoreView::parse(bytes, "mem");
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error().code, ErrorCode::out_of_range);
+  EXPECT_NE(refused.error().message.find("delta"), std::string::npos) << refused.error().message;
+
+  contents.header.delta = huge;
+  EXPECT_EQ(serialize_store(contents).error().code, ErrorCode::out_of_range);
+  contents.header.delta = k_store_max_delta;
+  EXPECT_TRUE(serialize_store(contents).ok()) << "the limit itself is allowed";
+}
+
 // 1.0 and 1.1 files have no origin (their positions are world positions):
 // they read as origin 0 whatever those reserved bytes hold, and are written
 // back only with origin 0 (a streamed 1.1 store is rebuilt byte for byte).

@@ -62,6 +62,15 @@ Result<Codec> parse_codec(std::string_view name) {
                     "unknown codec '" + std::string(name) + "' (available: raw, dpq, draco, meshopt)");
 }
 
+Status validate_epsilon_delta(double epsilon, double delta) {
+  if (!(epsilon > 0.0 && epsilon <= 1.0))
+    return make_error(ErrorCode::out_of_range, "epsilon " + std::to_string(epsilon) + " is outside (0, 1]");
+  if (!(delta > 0.0 && delta <= k_store_max_delta))
+    return make_error(ErrorCode::out_of_range,
+                      "delta " + std::to_string(delta) + " is outside (0, 1e30] model units");
+  return {};
+}
+
 void describe_chunk(std::span<const DifferentialPoint> dps, ChunkInfo& info) {
   info.dp_count = std::uint32_t(dps.size());
   if (dps.empty()) {
@@ -101,6 +110,7 @@ Result<std::vector<std::uint8_t>> serialize_store(const StoreContents& contents)
     return make_error(ErrorCode::out_of_range, "too many chunks: " + std::to_string(contents.chunks.size()));
   if (h.model_name.size() >= k_store_model_name_bytes)
     return make_error(ErrorCode::invalid_argument, "model name longer than 63 bytes");
+  if (Status s = validate_epsilon_delta(h.epsilon, h.delta); !s) return s.error();
   std::uint64_t dp_count = 0;
   for (const ChunkInfo& c : contents.chunks) dp_count += c.dp_count;
 
@@ -270,8 +280,7 @@ Result<StoreView> StoreView::parse(std::span<const std::uint8_t> bytes, std::str
   h.chunk_count = chunk_count;
   if (!std::isfinite(h.origin.x) || !std::isfinite(h.origin.y) || !std::isfinite(h.origin.z))
     return err(ErrorCode::out_of_range, "origin is not finite");
-  if (!(h.epsilon > 0.0 && h.epsilon <= 1.0) || !(h.delta > 0.0) || !std::isfinite(h.delta))
-    return err(ErrorCode::out_of_range, "epsilon or delta out of range");
+  if (Status s = validate_epsilon_delta(h.epsilon, h.delta); !s) return err(s.error().code, s.error().message);
   if (chunk_count > k_store_max_chunks) return err(ErrorCode::out_of_range, "chunk count " + std::to_string(chunk_count));
   if (table_offset != k_store_header_bytes || table_bytes != std::uint64_t(chunk_count) * k_store_chunk_entry_bytes)
     return err(ErrorCode::corrupt, "chunk table offset or length inconsistent with the chunk count");

@@ -62,6 +62,14 @@ enum class Codec : std::uint32_t {
 const char* codec_name(Codec codec);
 Result<Codec> parse_codec(std::string_view name);
 
+// The simplification parameters every header carries: epsilon in (0, 1] and
+// delta (model units) in (0, k_store_max_delta]. Decoders size each DP's
+// rectangle from delta in float, so a finite double beyond float's range
+// would decode as an infinite half width: refused here, once, for the store
+// reader, the writer and the wire.
+inline constexpr double k_store_max_delta = 1e30;
+Status validate_epsilon_delta(double epsilon, double delta);
+
 struct StoreHeader {
   std::uint16_t version_major = k_store_version_major;
   std::uint16_t version_minor = k_store_version_minor;
