@@ -1,8 +1,7 @@
 // LAS 1.0 to 1.4 reader: the public header block, then uncompressed point
 // records of formats 0 to 10 (X Y Z scaled and offset); LAZ refused.
-#include "text_lines.hpp"
-
 #include <dp/mesh_io.hpp>
+#include <dp/text_scan.hpp>
 
 #include <cstring>
 #include <type_traits>
@@ -10,7 +9,7 @@
 namespace dp {
 namespace {
 
-using mesh_detail::byte_error;
+using text::byte_error;
 
 // A little-endian value of type T at byte at (in range: the caller checks).
 template <class T>

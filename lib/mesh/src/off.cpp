@@ -1,28 +1,28 @@
 // OFF reader: header, counts, vertex lines, face lines.
 #include "fan.hpp"
-#include "text_lines.hpp"
 
 #include <dp/mesh_io.hpp>
+#include <dp/text_scan.hpp>
 
 namespace dp {
 namespace {
 
-using mesh_detail::line_error;
+using text::line_error;
 
 bool read_point(const std::vector<std::string_view>& t, std::size_t first, glm::dvec3& p) {
-  return t.size() >= first + 3 && mesh_detail::parse_double(t[first], p.x) && mesh_detail::parse_double(t[first + 1], p.y) &&
-         mesh_detail::parse_double(t[first + 2], p.z);
+  return t.size() >= first + 3 && text::parse_finite(t[first], p.x) && text::parse_finite(t[first + 1], p.y) &&
+         text::parse_finite(t[first + 2], p.z);
 }
 
 // "n i1 .. in [colour]" into the set.
 std::string read_face(const std::vector<std::string_view>& t, PointSet& set, std::vector<std::int64_t>& idx) {
   std::uint64_t n = 0;
-  if (!mesh_detail::parse_count(t[0], n)) return "expected a vertex count first on a face line";
+  if (!text::parse_count(t[0], n)) return "expected a vertex count first on a face line";
   if (n > t.size() - 1) return "face promises " + std::to_string(n) + " indices, the line has " + std::to_string(t.size() - 1);
   idx.clear();
   for (std::size_t k = 1; k <= n; ++k) {
     std::uint64_t i = 0;
-    if (!mesh_detail::parse_count(t[k], i)) return "'" + std::string(t[k]) + "' is not a vertex index";
+    if (!text::parse_count(t[k], i)) return "'" + std::string(t[k]) + "' is not a vertex index";
     idx.push_back(i > 0xFFFFFFFFull ? -1 : static_cast<std::int64_t>(i));
   }
   return mesh_detail::add_polygon(set, idx);
@@ -31,7 +31,7 @@ std::string read_face(const std::vector<std::string_view>& t, PointSet& set, std
 } // namespace
 
 Result<PointSet> parse_off(std::string_view text, std::string_view source) {
-  mesh_detail::LineReader lines(text);
+  text::LineReader lines(text);
   std::vector<std::string_view> t;
   if (!lines.next_nonempty(t) || (t[0] != "OFF" && t[0] != "NOFF" && t[0] != "COFF"))
     return make_error(ErrorCode::bad_magic, std::string(source) + ": not an OFF file (no OFF line)");
@@ -39,7 +39,7 @@ Result<PointSet> parse_off(std::string_view text, std::string_view source) {
   std::vector<std::string_view> counts(t.begin() + 1, t.end());
   if (counts.empty() && lines.next_nonempty(t)) counts = t;
   std::uint64_t nv = 0, nf = 0;
-  if (counts.size() < 2 || !mesh_detail::parse_count(counts[0], nv) || !mesh_detail::parse_count(counts[1], nf))
+  if (counts.size() < 2 || !text::parse_count(counts[0], nv) || !text::parse_count(counts[1], nf))
     return line_error(source, lines.line(), "expected 'vertex_count face_count edge_count'");
   if (nv + nf > lines.bytes_left() / 2 || nv > 0xFFFFFFFFull)
     return line_error(source, lines.line(), "counts " + std::to_string(nv) + " and " + std::to_string(nf) + " exceed what the file can hold");

@@ -1,9 +1,9 @@
 // PLY reader: header, then each element's instances as ASCII lines or binary
 // records of either byte order.
 #include "fan.hpp"
-#include "text_lines.hpp"
 
 #include <dp/mesh_io.hpp>
+#include <dp/text_scan.hpp>
 
 #include <algorithm>
 #include <bit>
@@ -13,8 +13,8 @@
 namespace dp {
 namespace {
 
-using mesh_detail::byte_error;
-using mesh_detail::line_error;
+using text::byte_error;
+using text::line_error;
 
 enum class Format { ascii, binary_le, binary_be };
 enum class Scalar { i8, u8, i16, u16, i32, u32, f32, f64 };
@@ -96,7 +96,7 @@ std::string header_line(const std::vector<std::string_view>& t, Header& h, bool&
   }
   if (t[0] == "element") {
     std::uint64_t n = 0;
-    if (t.size() != 3 || !mesh_detail::parse_count(t[2], n)) return "expected 'element NAME COUNT'";
+    if (t.size() != 3 || !text::parse_count(t[2], n)) return "expected 'element NAME COUNT'";
     h.elements.push_back(Element{std::string(t[1]), n, {}});
     return {};
   }
@@ -115,7 +115,7 @@ std::string header_line(const std::vector<std::string_view>& t, Header& h, bool&
 Result<Header> parse_header(std::string_view bytes, std::string_view source) {
   if (bytes.substr(0, 4) != "ply\n" && bytes.substr(0, 5) != "ply\r\n")
     return byte_error(ErrorCode::bad_magic, source, 0, "not a PLY file (no 'ply' line)");
-  mesh_detail::LineReader lines(bytes);
+  text::LineReader lines(bytes);
   std::vector<std::string_view> t;
   lines.next(t, 0);
   Header h;
@@ -194,7 +194,7 @@ private:
   std::optional<Error> read_text(Scalar s, double& out) {
     if (next_token_ >= tokens_.size()) return line_error(source_, line(), "too few values on the line");
     const std::string_view tok = tokens_[next_token_++];
-    if (!mesh_detail::parse_double(tok, out)) return line_error(source_, line(), "'" + std::string(tok) + "' is not a finite number");
+    if (!text::parse_finite(tok, out)) return line_error(source_, line(), "'" + std::string(tok) + "' is not a finite number");
     if (is_integer(s) && out != std::floor(out)) return line_error(source_, line(), "'" + std::string(tok) + "' is not an integer");
     return std::nullopt;
   }
@@ -204,7 +204,7 @@ private:
   Format format_;
   std::size_t pos_;
   std::string_view source_;
-  mesh_detail::LineReader lines_;
+  text::LineReader lines_;
   int line_base_;
   std::vector<std::string_view> tokens_;
   std::size_t next_token_ = 0;

@@ -1,7 +1,7 @@
 // STL reader, binary and ASCII; identical vertices welded.
-#include "text_lines.hpp"
 
 #include <dp/mesh_io.hpp>
+#include <dp/text_scan.hpp>
 
 #include <cstring>
 #include <unordered_map>
@@ -40,7 +40,7 @@ Result<PointSet> parse_binary(std::string_view bytes, std::uint32_t count, std::
     for (int k = 0; k < 3; ++k)
       for (int c = 0; c < 3; ++c) {
         const float f = load_f32(bytes.data() + at + 12 + 12 * k + 4 * c);
-        if (!std::isfinite(f)) return mesh_detail::byte_error(ErrorCode::non_finite, source, at + 12 + 12 * k + 4 * c, "vertex coordinate is not finite");
+        if (!std::isfinite(f)) return text::byte_error(ErrorCode::non_finite, source, at + 12 + 12 * k + 4 * c, "vertex coordinate is not finite");
         v[k][c] = f;
       }
     w.add_triangle(v);
@@ -49,30 +49,30 @@ Result<PointSet> parse_binary(std::string_view bytes, std::uint32_t count, std::
 }
 
 // One keyword line of an ASCII facet; returns what is wrong or "".
-std::string expect(mesh_detail::LineReader& lines, std::vector<std::string_view>& t, std::string_view word) {
+std::string expect(text::LineReader& lines, std::vector<std::string_view>& t, std::string_view word) {
   if (!lines.next_nonempty(t, 0)) return "file ends where '" + std::string(word) + "' was expected";
   if (t[0] != word) return "expected '" + std::string(word) + "', got '" + std::string(t[0]) + "'";
   return {};
 }
 
 Result<PointSet> parse_ascii(std::string_view text, std::string_view source) {
-  mesh_detail::LineReader lines(text);
+  text::LineReader lines(text);
   std::vector<std::string_view> t;
   if (!lines.next_nonempty(t, 0) || t[0] != "solid") return make_error(ErrorCode::bad_magic, std::string(source) + ": not an STL file");
   Welder w;
   for (;;) {
-    if (!lines.next_nonempty(t, 0)) return mesh_detail::line_error(source, lines.line(), "file ends without endsolid");
+    if (!lines.next_nonempty(t, 0)) return text::line_error(source, lines.line(), "file ends without endsolid");
     if (t[0] == "endsolid") break;
-    if (t[0] != "facet") return mesh_detail::line_error(source, lines.line(), "expected 'facet' or 'endsolid', got '" + std::string(t[0]) + "'");
-    if (std::string what = expect(lines, t, "outer"); !what.empty()) return mesh_detail::line_error(source, lines.line(), what);
+    if (t[0] != "facet") return text::line_error(source, lines.line(), "expected 'facet' or 'endsolid', got '" + std::string(t[0]) + "'");
+    if (std::string what = expect(lines, t, "outer"); !what.empty()) return text::line_error(source, lines.line(), what);
     glm::dvec3 v[3];
     for (auto& p : v) {
-      if (std::string what = expect(lines, t, "vertex"); !what.empty()) return mesh_detail::line_error(source, lines.line(), what);
-      if (t.size() != 4 || !mesh_detail::parse_double(t[1], p.x) || !mesh_detail::parse_double(t[2], p.y) || !mesh_detail::parse_double(t[3], p.z))
-        return mesh_detail::line_error(source, lines.line(), "expected 'vertex x y z' with finite numbers");
+      if (std::string what = expect(lines, t, "vertex"); !what.empty()) return text::line_error(source, lines.line(), what);
+      if (t.size() != 4 || !text::parse_finite(t[1], p.x) || !text::parse_finite(t[2], p.y) || !text::parse_finite(t[3], p.z))
+        return text::line_error(source, lines.line(), "expected 'vertex x y z' with finite numbers");
     }
     for (std::string_view word : {"endloop", "endfacet"})
-      if (std::string what = expect(lines, t, word); !what.empty()) return mesh_detail::line_error(source, lines.line(), what);
+      if (std::string what = expect(lines, t, word); !what.empty()) return text::line_error(source, lines.line(), what);
     w.add_triangle(v);
   }
   return std::move(w.set);

@@ -1,7 +1,8 @@
 #include <dp/model_io.hpp>
 
 #include "builtin_models_data.hpp"
-#include "text_lines.hpp"
+
+#include <dp/text_scan.hpp>
 
 #include <filesystem>
 #include <fstream>
@@ -11,12 +12,10 @@
 namespace dp {
 namespace {
 
-using detail::NumberStatus;
-using detail::TextLine;
+using text::NumberStatus;
+using text::TextLine;
 
-Error parse_error(std::string_view source, int line, const std::string& what) {
-  return make_error(ErrorCode::parse, std::string(source) + ":" + std::to_string(line) + ": " + what);
-}
+Error parse_error(std::string_view source, int line, const std::string& what) { return text::line_error(source, line, what); }
 
 Error non_finite_error(std::string_view source, int line, const std::string& what) {
   return make_error(ErrorCode::non_finite, std::string(source) + ":" + std::to_string(line) + ": " + what);
@@ -27,7 +26,7 @@ Status parse_numbers(std::string_view source, const TextLine& line, std::size_t 
                      double* out, const std::string& what) {
   for (std::size_t k = 0; k < count; ++k) {
     std::string_view tok = line.tokens[first + k];
-    switch (detail::parse_double(tok, out[k])) {
+    switch (text::parse_number(tok, out[k])) {
     case NumberStatus::ok: break;
     case NumberStatus::not_finite:
       return non_finite_error(source, line.number, what + ": '" + std::string(tok) + "' is not a finite number");
@@ -45,14 +44,14 @@ std::string model_name_from(std::string_view source) {
 } // namespace
 
 Result<Model> parse_bpt(std::string_view text, std::string_view source) {
-  const std::vector<TextLine> lines = detail::split_lines(text, false);
+  const std::vector<TextLine> lines = text::split_lines(text, false);
   Model model;
   model.name = model_name_from(source);
   std::size_t li = 0;
   const int last_line = lines.empty() ? 1 : lines.back().number;
   if (lines.empty()) return parse_error(source, 1, "empty file: expected the number of patches");
   long long patch_count = 0;
-  if (lines[0].tokens.size() != 1 || !detail::parse_int(lines[0].tokens[0], patch_count))
+  if (lines[0].tokens.size() != 1 || !text::parse_int(lines[0].tokens[0], patch_count))
     return parse_error(source, lines[0].number, "expected the number of patches (one integer)");
   if (patch_count < 1 || patch_count > 1000000)
     return parse_error(source, lines[0].number,
@@ -66,7 +65,7 @@ Result<Model> parse_bpt(std::string_view text, std::string_view source) {
                              " patches, found " + std::to_string(p));
     const TextLine& head = lines[li++];
     long long n = 0, m = 0;
-    if (head.tokens.size() != 2 || !detail::parse_int(head.tokens[0], n) || !detail::parse_int(head.tokens[1], m))
+    if (head.tokens.size() != 2 || !text::parse_int(head.tokens[0], n) || !text::parse_int(head.tokens[1], m))
       return parse_error(source, head.number, patch_name + ": expected the degrees 'n m' (two integers)");
     if (n < 1 || m < 1 || n > 31 || m > 31)
       return parse_error(source, head.number, patch_name + ": degrees must be 1..31, got " +
@@ -190,7 +189,7 @@ Result<Patch> finish_obj_surface(std::string_view source, const ObjState& state,
 } // namespace
 
 Result<Model> parse_obj(std::string_view text, std::string_view source) {
-  const std::vector<TextLine> lines = detail::split_lines(text, true);
+  const std::vector<TextLine> lines = text::split_lines(text, true);
   Model model;
   model.name = model_name_from(source);
   std::vector<glm::dvec4> vertices;
@@ -222,7 +221,7 @@ Result<Model> parse_obj(std::string_view text, std::string_view source) {
       state.have_cstype = true;
     } else if (key == "deg") {
       long long du = 0, dv = 0;
-      if (args != 2 || !detail::parse_int(line.tokens[1], du) || !detail::parse_int(line.tokens[2], dv))
+      if (args != 2 || !text::parse_int(line.tokens[1], du) || !text::parse_int(line.tokens[2], dv))
         return parse_error(source, line.number, "expected 'deg du dv' with two integers (surfaces only)");
       if (du < 1 || dv < 1 || du > 31 || dv > 31)
         return parse_error(source, line.number, "degrees must be 1..31");
@@ -240,7 +239,7 @@ Result<Model> parse_obj(std::string_view text, std::string_view source) {
         std::string_view tok = line.tokens[k];
         tok = tok.substr(0, tok.find('/'));
         long long ref = 0;
-        if (!detail::parse_int(tok, ref))
+        if (!text::parse_int(tok, ref))
           return parse_error(source, line.number, "control vertex '" + std::string(line.tokens[k]) +
                                                       "' is not a vertex index");
         surf.refs.push_back(ref);
