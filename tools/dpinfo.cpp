@@ -186,10 +186,16 @@ int main(int argc, char** argv) {
       j["holes_uncovered"] = holes->uncovered;
       j["holes_grid"] = holes_grid;
     }
+    // The store's note (store_note.hpp): JSON as the tools write it, else its text.
+    if (const std::string& note = store.value().view().note(); !note.empty()) {
+      nlohmann::json parsed = nlohmann::json::parse(note, nullptr, false);
+      j["note"] = parsed.is_discarded() ? nlohmann::json(note) : parsed;
+    }
     std::cout << j.dump() << "\n";
   } else {
     std::printf("%s: model %s, format %u.%u, codec %s\n", path.c_str(), h.model_name.c_str(), h.version_major,
                 h.version_minor, dp::codec_name(h.codec));
+    if (const std::string& note = store.value().view().note(); !note.empty()) std::printf("  note: %s\n", note.c_str());
     std::printf("  %llu DPs in %u chunks (%u patches), epsilon %g, delta %g\n", (unsigned long long)h.dp_count,
                 h.chunk_count, h.patch_count, h.epsilon, h.delta);
     // %.17g: the origin is exact in the file, and every position is relative to it.

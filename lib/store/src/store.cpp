@@ -1,5 +1,6 @@
 #include <dp/bytes.hpp>
 #include <dp/store.hpp>
+#include <dp/store_note.hpp>
 
 #include <glm/geometric.hpp>
 
@@ -168,6 +169,11 @@ Result<std::vector<std::uint8_t>> serialize_store(const StoreContents& contents)
   w.put(checksum64(std::span(file.data(), k_header_checksum_offset)));
   w.put_bytes(table);
   for (const auto& payload : contents.payloads) w.put_bytes(payload);
+  if (!contents.note.empty()) {
+    Result<std::vector<std::uint8_t>> note = encode_store_note(contents.note);
+    if (!note) return note.error();
+    w.put_bytes(note.value());
+  }
   return file;
 }
 
@@ -309,6 +315,12 @@ Result<StoreView> StoreView::parse(std::span<const std::uint8_t> bytes, std::str
   if (dp_total != h.dp_count)
     return err(ErrorCode::corrupt, "chunks hold " + std::to_string(dp_total) + " DPs, the header says " +
                                        std::to_string(h.dp_count));
+  if (expect_offset < bytes.size()) {
+    Result<std::string> note = decode_store_note(bytes.subspan(expect_offset), source);
+    if (!note) return note.error();
+    view.note_ = std::move(note.value());
+    return view;
+  }
   if (expect_offset != bytes.size())
     return err(expect_offset < bytes.size() ? ErrorCode::corrupt : ErrorCode::truncated,
                "file is " + std::to_string(bytes.size()) + " bytes, the chunk table accounts for " +

@@ -12,6 +12,7 @@
 //   chunk table chunk_count entries of 96 bytes: chunk id, patch id, DP count,
 //               bounds, normal cone, payload offset and length, payload checksum
 //   payloads    one per chunk, in table order
+//   note        optional, after the last payload (store_note.hpp)
 // A reader validates the header, the table checksum and every offset and
 // length before touching a payload; payload checksums are checked on decode
 // (or all at once by verify_all()). Writers write a temporary file in the
@@ -128,6 +129,7 @@ struct StoreContents {
   StoreHeader header;
   std::vector<ChunkInfo> chunks;                   // offsets and checksums filled in on write
   std::vector<std::vector<std::uint8_t>> payloads; // payloads[i] belongs to chunks[i]
+  std::string note; // empty: none; else written as the note section (store_note.hpp)
 };
 
 // Serialises contents into one byte buffer (the whole file).
@@ -151,10 +153,13 @@ public:
   Status verify_chunk(std::size_t i) const;
   // Decoding a chunk is the codec's job: decode_chunk() in codec.hpp.
   const std::string& source() const { return source_; }
+  // The note section's text (validated at parse); empty when the file has none.
+  const std::string& note() const { return note_; }
 
 private:
   std::span<const std::uint8_t> bytes_;
   StoreHeader header_;
+  std::string note_;
   std::vector<ChunkInfo> chunks_;
   std::string source_;
 };
