@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <bit>
 #include <cstring>
 #include <string>
@@ -90,6 +91,29 @@ TEST(MeshIo, OffReadsAndRefuses) {
   EXPECT_NE(err_of(parse_off("OFF\n3 1 0\n0 0 0\n1 0 0\n1 1 0\n3 0 1 3\n", "s.off")).find("s.off:6: vertex index 3"), std::string::npos);
   EXPECT_NE(err_of(parse_off("OFF\n900000000 1 0\n0 0 0\n", "s.off")).find("exceed"), std::string::npos);
   EXPECT_NE(err_of(parse_off("OFF\n3 1 0\n0 0 0\n1 0 0\n1 1 0\n5 0 1 2\n", "s.off")).find("promises 5"), std::string::npos);
+}
+
+TEST(MeshIo, ObjPolygonsFanCornersAndRelativeIndices) {
+  const char* quad = "# q\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0 1\nvt 0 0\nvn 0 0 1\ng a\nusemtl m\n"
+                     "f 1/1/1 2/1/1 3/1/1 4/1/1\nf -4//1 -2//1 \\\n -1//1\nl 1 2\n";
+  const Result<PointSet> r = parse_obj_mesh(quad, "q.obj");
+  ASSERT_TRUE(r.ok()) << err_of(r);
+  ASSERT_EQ(r.value().positions.size(), 4u);
+  ASSERT_EQ(r.value().triangles.size(), 3u);
+  EXPECT_EQ(r.value().triangles[0], (std::array<std::uint32_t, 3>{0, 1, 2})); // the quad's fan
+  EXPECT_EQ(r.value().triangles[1], (std::array<std::uint32_t, 3>{0, 2, 3}));
+  EXPECT_EQ(r.value().triangles[2], (std::array<std::uint32_t, 3>{0, 2, 3})); // -4 -2 -1 after four vertices, continued
+  EXPECT_TRUE(obj_is_polygon_mesh(quad));
+  EXPECT_FALSE(obj_is_polygon_mesh("v 0 0 0\ncstype bezier\nf 1 1 1\n"));
+  EXPECT_FALSE(obj_is_polygon_mesh("v 0 0 0\n"));
+  // A face may name a vertex listed after it.
+  EXPECT_TRUE(parse_obj_mesh("v 0 0 0\nv 1 0 0\nf 1 2 3\nv 0 1 0\n", "late.obj").ok());
+  EXPECT_NE(err_of(parse_obj_mesh("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n", "a.obj")).find("a.obj:4: vertex index 3 outside 0..2"), std::string::npos);
+  EXPECT_NE(err_of(parse_obj_mesh("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 0\n", "b.obj")).find("b.obj:4: '0' is not a vertex reference"), std::string::npos);
+  EXPECT_NE(err_of(parse_obj_mesh("v 0 0\n", "c.obj")).find("c.obj:1: expected 'v x y z [w]'"), std::string::npos);
+  EXPECT_NE(err_of(parse_obj_mesh("v 0 0 0\nf 1 1\n", "d.obj")).find("d.obj:2: a face needs at least 3 vertices"), std::string::npos);
+  EXPECT_NE(err_of(parse_obj_mesh("v 0 0 0\ncstype bezier\n", "e.obj")).find("e.obj:2: free-form"), std::string::npos);
+  EXPECT_NE(err_of(parse_obj_mesh("# nothing\n", "f.obj")).find("no vertices"), std::string::npos);
 }
 
 TEST(MeshIo, XyzWithAndWithoutNormals) {

@@ -1,5 +1,5 @@
 // Reading triangle meshes and point clouds: PLY (ASCII, binary little and big
-// endian), OFF, STL (binary and ASCII), XYZ, LAS.
+// endian), OBJ polygons, OFF, STL (binary and ASCII), XYZ, LAS.
 //
 // Every error names the source and where: "bunny.ply:12: ..." for a line of
 // text, "bunny.ply: byte 4711: ..." in binary data. A set is returned whole or
@@ -41,10 +41,26 @@ Result<PointSet> parse_xyz(std::string_view text, std::string_view source);
 // (compressed) input is refused with unsupported_version: Debian has no LASzip.
 Result<PointSet> parse_las(std::string_view bytes, std::string_view source);
 
+// OBJ polygon meshes: "v x y z [w]" (w ignored) and "f c1 c2 c3 ..." with
+// corners "v", "v/vt", "v//vn" or "v/vt/vn" (1-based; negative counts back
+// from the last v read); a line ending in '\' continues on the next; vt, vn,
+// l, p, g, o, s, usemtl, mtllib and other statements are read past (normals
+// come from the winding). Free-form statements (cstype, surf) are refused:
+// such files are patch models (dp/model_io.hpp). A file with no f is a cloud.
+Result<PointSet> parse_obj_mesh(std::string_view text, std::string_view source);
+
+// True when the OBJ text has f statements and no free-form surfaces (no
+// cstype or surf), i.e. it is for parse_obj_mesh rather than parse_obj.
+bool obj_is_polygon_mesh(std::string_view text);
+
 // True when the path's extension is one of .ply .off .stl .xyz .las .laz (any case).
 bool is_point_set_path(const std::string& path);
 
-// Reads the file and parses it by extension; io errors name the path.
+// is_point_set_path, or an .obj file (any case) that obj_is_polygon_mesh
+// accepts (the file is read; false when it cannot be).
+bool is_point_set_input(const std::string& path);
+
+// Reads the file and parses it by extension (.obj as a polygon mesh); io errors name the path.
 Result<PointSet> load_point_set(const std::string& path);
 
 } // namespace dp
