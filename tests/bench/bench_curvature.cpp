@@ -2,22 +2,35 @@
 // torus mesh (32k vertices) and torus clouds (100k points, clean and with
 // noise 0.1 spacing, where the chosen radius is about 12 spacings).
 // A benchmark, not a test: the 200k points/s is read off here.
+// points_per_s is wall clock (the machine's other load counts against it);
+// points_per_cpu_s divides by the process's CPU time over both threads, so
+// twice it is what 2 threads give with two free cores and no serial part.
 #include "../unit/mesh_fixtures.hpp"
 
 #include <benchmark/benchmark.h>
 
+#include <ctime>
+
 namespace {
+
+double process_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
 
 void run(benchmark::State& state, const dp::test::TruthSet& ts) {
   dp::EstimatorParams p;
   p.threads = 2;
+  const double cpu0 = process_cpu_seconds();
   for (auto _ : state) {
     dp::Result<dp::CurvatureEstimate> e = dp::estimate_curvature(ts.set, p);
     benchmark::DoNotOptimize(e.value().frames.data());
   }
   state.counters["points"] = double(ts.set.positions.size());
-  state.counters["points_per_s"] =
-      benchmark::Counter(double(ts.set.positions.size()) * double(state.iterations()), benchmark::Counter::kIsRate);
+  const double points = double(ts.set.positions.size()) * double(state.iterations());
+  state.counters["points_per_s"] = benchmark::Counter(points, benchmark::Counter::kIsRate);
+  state.counters["points_per_cpu_s"] = points / (process_cpu_seconds() - cpu0);
 }
 
 void BM_TorusMesh32k(benchmark::State& state) { run(state, dp::test::torus_mesh(113, 283, 0.3)); }

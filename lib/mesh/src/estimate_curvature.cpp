@@ -10,7 +10,9 @@
 #include <glm/geometric.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <memory>
 #include <optional>
 #include <thread>
 
@@ -51,44 +53,90 @@ SurfaceFrame flat_frame(const glm::dvec3& p, const glm::dvec3& n) {
   return f;
 }
 
+// Fits read their neighbourhoods from fit_points (all points, or a subsample
+// of them where the radius holds many more than a fit needs: see fit_subset).
 struct Setup {
   const std::vector<glm::dvec3>& points;
-  const mesh_detail::PointIndex& index;
+  const std::vector<glm::dvec3>& fit_points;
+  const mesh_detail::PointIndex& fit_index;
   double radius;
   std::size_t needed;
   int threads;
 };
 
-// Unit normals to start from, one per point (zero where none can be had).
-std::vector<glm::dvec3> initial_normals(const PointSet& set, const Setup& s, bool& propagated) {
+// The file's or the mesh's unit normals, one per point; zero where there are none.
+std::vector<glm::dvec3> given_normals(const PointSet& set) {
   std::vector<glm::dvec3> n = set.is_mesh() ? mesh_detail::mesh_vertex_normals(set) : set.normals;
-  propagated = n.empty();
   n.resize(set.positions.size(), glm::dvec3(0.0));
-  mesh_detail::parallel_for(n.size(), s.threads, [&](std::size_t i) {
-    const double len = glm::length(n[i]);
-    if (len > 0 && std::isfinite(len)) { n[i] /= len; return; }
-    thread_local std::vector<Neighbour> nb;
-    const double support = neighbourhood(s.index, s.points[i], s.radius, s.needed, nb);
-    n[i] = mesh_detail::pca_normal(s.points, nb, s.points[i], support);
-  });
-  if (propagated) mesh_detail::orient_by_propagation(s.points, s.index, n);
+  for (glm::dvec3& v : n) {
+    const double len = glm::length(v);
+    v = len > 0 && std::isfinite(len) ? v / len : glm::dvec3(0.0);
+  }
   return n;
 }
 
+// The frame at point i from its neighbourhood: started from `start`, or where
+// that is zero from the neighbourhood's PCA normal (sign arbitrary). False
+// when no fit succeeds.
 bool fit_point(const Setup& s, const EstimatorParams& params, const glm::dvec3& start, std::size_t i, SurfaceFrame& out) {
-  if (glm::length(start) == 0) return false;
   thread_local std::vector<Neighbour> nb;
-  const double support = neighbourhood(s.index, s.points[i], s.radius, s.needed, nb);
-  glm::dvec3 axis = start;
+  const double support = neighbourhood(s.fit_index, s.points[i], s.radius, s.needed, nb);
+  glm::dvec3 axis = glm::length(start) > 0 ? start : mesh_detail::pca_normal(s.fit_points, nb, s.points[i], support);
+  if (glm::length(axis) == 0) return false;
   bool ok = false;
   for (int pass = 0; pass < params.passes; ++pass) {
     SurfaceFrame f;
-    if (!mesh_detail::jet_frame(s.points, nb, s.points[i], axis, support, params.degree, f)) break;
+    if (!mesh_detail::jet_frame(s.fit_points, nb, s.points[i], axis, support, params.degree, f)) break;
     out = f;
     axis = f.normal;
     ok = true;
   }
   return ok;
+}
+
+// The same surface seen from the other side: normal and curvatures negated,
+// dir_v turned so that dir_u x dir_v = normal still.
+void flip(SurfaceFrame& f) {
+  f.normal = -f.normal;
+  f.dir_v = -f.dir_v;
+  f.k_u = -f.k_u;
+  f.k_v = -f.k_v;
+}
+
+// A cloud without normals: its frames came from unoriented PCA starts; turn
+// them to agree along the propagation tree (fallback frames without a normal
+// stay out of it).
+void orient_frames(const Setup& s, const mesh_detail::PointIndex& index, const std::vector<char>& has_normal,
+                   std::vector<SurfaceFrame>& frames) {
+  std::vector<glm::dvec3> n(frames.size(), glm::dvec3(0.0));
+  for (std::size_t i = 0; i < frames.size(); ++i)
+    if (has_normal[i]) n[i] = frames[i].normal;
+  mesh_detail::orient_by_propagation(s.points, index, n, s.threads);
+  for (std::size_t i = 0; i < frames.size(); ++i)
+    if (has_normal[i] && glm::dot(n[i], frames[i].normal) < 0) flip(frames[i]);
+}
+
+// Most neighbours a fit reads: where the radius holds more (noisy scans, whose
+// chosen radius spans 12 spacings and more), fits read a deterministic
+// subsample of this density. Noise averaging then stops at about this many
+// points, which costs accuracy as 1 / sqrt(points) only where the radius is
+// large: measured in CurvatureCloud.* and dp_bench_curvature.
+constexpr double k_max_fit_neighbours = 160.0;
+
+// Keeps a point when a hash of its index falls below the fraction, so the
+// subsample does not alias with a scan's order.
+std::vector<glm::dvec3> fit_subset(const std::vector<glm::dvec3>& points, double fraction) {
+  std::vector<glm::dvec3> out;
+  out.reserve(static_cast<std::size_t>(fraction * double(points.size())) + 16);
+  const auto limit = static_cast<std::uint64_t>(fraction * 18446744073709551615.0);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    std::uint64_t z = i + 0x9e3779b97f4a7c15ull; // splitmix64
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    z ^= z >> 31;
+    if (z < limit) out.push_back(points[i]);
+  }
+  return out;
 }
 
 std::optional<Error> check_params(const PointSet& set, const EstimatorParams& p) {
@@ -114,28 +162,45 @@ Result<CurvatureEstimate> estimate_curvature(const PointSet& set, const Estimato
   CurvatureEstimate est;
   const mesh_detail::PointIndex index(set.positions);
   est.spacing = spacing_with(set.positions, index);
+  est.degree = params.degree;
+  est.passes = params.passes;
+  est.threads = params.threads > 0 ? params.threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   if (params.radius > 0) {
     est.radius = params.radius;
   } else if (params.radius_spacings > 0) {
     est.radius = params.radius_spacings * est.spacing;
   } else {
-    const mesh_detail::RadiusChoice c = mesh_detail::choose_radius(set.positions, index, est.spacing, params.degree);
+    const mesh_detail::RadiusChoice c = mesh_detail::choose_radius(set.positions, index, est.spacing, params.degree, est.threads);
     est.radius = c.spacings * est.spacing;
     est.noise = c.noise;
   }
-  est.degree = params.degree;
-  est.passes = params.passes;
-  est.threads = params.threads > 0 ? params.threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  const Setup s{set.positions, index, est.radius, static_cast<std::size_t>(params.degree == 3 ? 20 : 12), est.threads};
-  const std::vector<glm::dvec3> start = initial_normals(set, s, est.propagated_normals);
+  const std::size_t needed = params.degree == 3 ? 20 : 12;
+  // Points a radius holds: one per spacing^2 of surface (estimate_spacing).
+  const double expected = est.spacing > 0 ? 3.14159265358979323846 * (est.radius / est.spacing) * (est.radius / est.spacing) : 0.0;
+  const double fraction = expected > k_max_fit_neighbours ? k_max_fit_neighbours / expected : 1.0;
+  std::vector<glm::dvec3> subset;
+  std::unique_ptr<mesh_detail::PointIndex> subset_index;
+  if (fraction < 1.0) {
+    subset = fit_subset(set.positions, fraction);
+    if (subset.size() < 4 * needed) subset.clear();
+    else subset_index = std::make_unique<mesh_detail::PointIndex>(subset);
+  }
+  est.fit_points = subset_index ? subset.size() : set.positions.size();
+  const Setup s{set.positions, subset_index ? subset : set.positions, subset_index ? *subset_index : index, est.radius,
+                needed, est.threads};
+  const std::vector<glm::dvec3> start = given_normals(set);
+  est.propagated_normals = !set.is_mesh() && set.normals.empty();
   est.frames.resize(set.positions.size());
+  std::vector<char> has_normal(set.positions.size(), 1);
   std::atomic<std::size_t> fallbacks{0};
   mesh_detail::parallel_for(set.positions.size(), est.threads, [&](std::size_t i) {
     if (!fit_point(s, params, start[i], i, est.frames[i])) {
       est.frames[i] = flat_frame(set.positions[i], start[i]);
+      has_normal[i] = glm::length(start[i]) > 0;
       fallbacks.fetch_add(1, std::memory_order_relaxed);
     }
   });
+  if (est.propagated_normals) orient_frames(s, index, has_normal, est.frames);
   est.fallbacks = fallbacks.load();
   return est;
 }

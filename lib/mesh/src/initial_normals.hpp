@@ -20,10 +20,15 @@ std::vector<glm::dvec3> mesh_vertex_normals(const PointSet& mesh);
 glm::dvec3 pca_normal(const std::vector<glm::dvec3>& points, const std::vector<Neighbour>& neighbours,
                       const glm::dvec3& p, double support);
 
-// Flips normals so that neighbours agree: a minimum spanning tree over the k
-// nearest neighbours graph with cost 1 - |n_i . n_j|, grown from the point of
-// largest z in each component (its normal turned to +z), each normal turned
-// to agree with its tree parent's. Zero normals are left as they are.
-void orient_by_propagation(const std::vector<glm::dvec3>& points, const PointIndex& index, std::vector<glm::dvec3>& normals);
+// Neighbours per point in the orientation graph.
+inline constexpr std::size_t k_orientation_neighbours = 10;
+
+// Flips normals so that neighbours agree: a minimum spanning tree over the
+// k_orientation_neighbours nearest graph (built on `threads` threads) with
+// cost 1 - |n_i . n_j|, grown on one thread from the point of largest z in
+// each component (its normal turned to +z), each normal turned to agree with
+// its tree parent's. Zero normals are left as they are. Deterministic.
+void orient_by_propagation(const std::vector<glm::dvec3>& points, const PointIndex& index, std::vector<glm::dvec3>& normals,
+                           int threads);
 
 } // namespace dp::mesh_detail

@@ -3,6 +3,7 @@
 
 #include "initial_normals.hpp"
 #include "jet_fit.hpp"
+#include "parallel_for.hpp"
 
 #include <glm/geometric.hpp>
 
@@ -28,22 +29,28 @@ double quantile(std::vector<double> v, double q) {
   return v[static_cast<std::size_t>(at)];
 }
 
-// One pilot round at s spacings: noise and curvature.
-RadiusChoice pilot(const std::vector<glm::dvec3>& points, const PointIndex& index, double spacing, int degree, double s) {
+// One pilot round at s spacings: noise and curvature, the fits on `threads` threads.
+RadiusChoice pilot(const std::vector<glm::dvec3>& points, const PointIndex& index, double spacing, int degree, double s,
+                   int threads) {
   const std::size_t stride = std::max<std::size_t>(1, points.size() / 1000);
-  std::vector<double> residuals, curvatures;
-  std::vector<Neighbour> nb;
+  const std::size_t count = (points.size() + stride - 1) / stride;
+  std::vector<double> residual(count, -1.0), curvature(count, 0.0);
   const std::size_t needed = degree == 3 ? 20 : 12;
-  for (std::size_t i = 0; i < points.size(); i += stride) {
+  parallel_for(count, threads, [&](std::size_t k) {
+    const std::size_t i = k * stride;
+    thread_local std::vector<Neighbour> nb;
     index.within(points[i], s * spacing, nb);
-    if (nb.size() < needed) continue;
+    if (nb.size() < needed) return;
     const glm::dvec3 n = pca_normal(points, nb, points[i], s * spacing);
     SurfaceFrame f;
     double res = 0;
-    if (glm::length(n) == 0 || !jet_frame(points, nb, points[i], n, s * spacing, degree, f, &res)) continue;
-    residuals.push_back(res);
-    curvatures.push_back(std::fabs(f.k_u));
-  }
+    if (glm::length(n) == 0 || !jet_frame(points, nb, points[i], n, s * spacing, degree, f, &res)) return;
+    residual[k] = res;
+    curvature[k] = std::fabs(f.k_u);
+  });
+  std::vector<double> residuals, curvatures;
+  for (std::size_t k = 0; k < count; ++k)
+    if (residual[k] >= 0) residuals.push_back(residual[k]), curvatures.push_back(curvature[k]);
   return RadiusChoice{s, quantile(residuals, 0.5), quantile(curvatures, 0.9)};
 }
 
@@ -57,11 +64,12 @@ double balanced_spacings(double noise, double curvature, double spacing) {
 
 } // namespace
 
-RadiusChoice choose_radius(const std::vector<glm::dvec3>& points, const PointIndex& index, double spacing, int degree) {
+RadiusChoice choose_radius(const std::vector<glm::dvec3>& points, const PointIndex& index, double spacing, int degree,
+                           int threads) {
   RadiusChoice c{k_min_radius_spacings, 0, 0};
   if (!(spacing > 0)) return c;
   for (int round = 0; round < 3; ++round) {
-    const RadiusChoice p = pilot(points, index, spacing, degree, c.spacings);
+    const RadiusChoice p = pilot(points, index, spacing, degree, c.spacings, threads);
     const double next = balanced_spacings(p.noise, p.curvature, spacing);
     c = RadiusChoice{next, p.noise, p.curvature};
     if (std::fabs(next - p.spacings) < 0.1 * p.spacings) break;

@@ -6,7 +6,9 @@
 // Conventions as dp::SurfaceFrame (geometry.hpp): k > 0 where the surface
 // bends toward +normal; |k_u| >= |k_v|; dir_u x dir_v = normal. Normals follow
 // the mesh's triangle winding, or the file's normals, or for a cloud without
-// normals are oriented by propagation (outward from the topmost point).
+// normals are oriented by propagation (outward from the topmost point): each
+// point's frame is fitted from its PCA normal, then the fitted normals are
+// turned to agree over a minimum spanning tree of the 10-nearest graph.
 #pragma once
 
 #include <dp/error.hpp>
@@ -35,6 +37,9 @@ struct CurvatureEstimate {
   double noise = 0;                 // the pilot's noise estimate, model units (0 unless the radius was chosen)
   int degree = 0, passes = 0, threads = 0;
   std::size_t fallbacks = 0;        // points with too few distinct neighbours: flat frame, k = 0
+  std::size_t fit_points = 0;       // points the fits read their neighbourhoods from: all of them, or
+                                    // where the radius holds more than about 160, a fixed subsample of
+                                    // that density (noise averaging stops there; fits cost stays bounded)
   bool propagated_normals = false;  // cloud normals were estimated and oriented by propagation
 };
 
