@@ -33,8 +33,8 @@ int fail(const dp::Error& e) {
 int main(int argc, char** argv) {
   CLI::App app{"Sample a Bezier / NURBS model into differential points and write a .dps store.\n"
                "MODEL is a built-in name (teapot, sphere8, geomdl_surface01) or a .bpt / .obj file;\n"
-               "a .ply / .off / .stl mesh or .ply / .xyz / .las point cloud gives one DP per point with estimated\n"
-               "curvature (not simplified: --no-simplify is implied, --check is refused)."};
+               "a .ply / .obj (v/f) / .off / .stl mesh or .ply / .xyz / .las point cloud gives DPs at its points with estimated\n"
+               "curvature, simplified against the input's own points and edges (--check counts the ones left uncovered)."};
   std::string model_arg, out_path, codec_arg = "dpq", orient_arg = "outward";
   dp::SamplingParams params;
   bool json = false, quiet = false, no_simplify = false;
@@ -86,14 +86,18 @@ int main(int argc, char** argv) {
   dp::Result<dp::Codec> codec = dp::parse_codec(codec_arg);
   if (!codec) return fail(codec.error());
 
-  if (dp::is_point_set_path(model_arg)) {
-    if (check) {
-      std::fprintf(stderr, "dpbuild: error: --check checks patch models; mesh and cloud inputs are not checked yet\n");
-      return 2;
-    }
-    dp::tools::PointBuildArgs pa{model_arg, out_path, codec.value(), {}, estimator, json, quiet};
+  if (dp::is_point_set_input(model_arg)) {
+    dp::tools::PointBuildArgs pa;
+    pa.input = model_arg;
+    pa.output = out_path;
+    pa.codec = codec.value();
+    pa.estimator = estimator;
     pa.sampling.epsilon = params.epsilon;
     pa.sampling.delta = params.delta;
+    pa.simplify = !no_simplify;
+    pa.check = check;
+    pa.json = json;
+    pa.quiet = quiet;
     return dp::tools::build_point_set_store(pa);
   }
   const auto t0 = std::chrono::steady_clock::now();

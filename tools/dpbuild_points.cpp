@@ -1,12 +1,15 @@
 // dpbuild's mesh and point-cloud path.
 #include "dpbuild_points.hpp"
 
+#include <dp/codec.hpp>
 #include <dp/mesh_io.hpp>
+#include <dp/point_simplify.hpp>
 #include <dp/store_builder.hpp>
 
 #include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <optional>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -23,20 +26,63 @@ int fail(const Error& e) {
   return 1;
 }
 
-nlohmann::json estimator_json(const CurvatureEstimate& e, const EstimatorParams& p, double seconds) {
-  return {{"method", "jet fit, k-d tree neighbourhood"},
+const char* orientation_of(const PointSet& ps, const CurvatureEstimate& e) {
+  if (ps.is_mesh()) return "mesh winding";
+  return e.propagated_normals ? "PCA normals, minimum spanning tree over the 10-nearest graph, from the topmost point"
+                              : "the file's normals";
+}
+
+// The settings that made the frames, as printed with --json and kept in the store's note.
+nlohmann::json estimator_settings(const PointSet& ps, const CurvatureEstimate& e, const EstimatorParams& p) {
+  return {{"method", "weighted jet fit in the local frame"},
+          {"neighbourhood", "k-d tree, every point within the radius (the nearest 12 or 20 where fewer)"},
+          {"orientation", orientation_of(ps, e)},
           {"degree", e.degree},
           {"passes", e.passes},
-          {"threads", e.threads},
           {"radius", e.radius},
           {"radius_chosen", !(p.radius > 0) && !(p.radius_spacings > 0)},
           {"spacing", e.spacing},
           {"radius_spacings", e.spacing > 0 ? e.radius / e.spacing : 0.0},
+          {"fit_points", e.fit_points},
+          {"points", ps.positions.size()}};
+}
+
+nlohmann::json estimator_json(const PointSet& ps, const CurvatureEstimate& e, const EstimatorParams& p, double seconds) {
+  nlohmann::json j = estimator_settings(ps, e, p);
+  j.update({
+          {"threads", e.threads},
           {"noise", e.noise},
           {"fallbacks", e.fallbacks},
           {"propagated_normals", e.propagated_normals},
           {"seconds", seconds},
-          {"points_per_second", seconds > 0 ? double(e.frames.size()) / seconds : 0.0}};
+          {"points_per_second", seconds > 0 ? double(e.frames.size()) / seconds : 0.0}});
+  return j;
+}
+
+// The holes check of a written store: every DP decoded, the witnesses no DP
+// covers counted (count_holes_at), and the non-finite DPs.
+struct PointCheck {
+  HolesReport holes;
+  std::uint64_t nonfinite = 0;
+};
+
+Result<PointCheck> check_point_store(const std::string& path, const PointSet& ps, const CurvatureEstimate& e) {
+  Result<Store> store = Store::open(path);
+  if (!store) return store.error();
+  const StoreView& view = store.value().view();
+  std::vector<DifferentialPoint> all, chunk;
+  for (std::size_t i = 0; i < view.chunks().size(); ++i) {
+    if (Status st = decode_chunk(view, i, chunk); !st) return st.error();
+    all.insert(all.end(), chunk.begin(), chunk.end());
+  }
+  PointCheck c;
+  for (const DifferentialPoint& d : all) c.nonfinite += is_finite(d) ? 0 : 1;
+  const std::vector<CoverWitness> witnesses = point_set_witnesses(ps, e, view.header().origin);
+  std::vector<SurfaceSample> samples;
+  samples.reserve(witnesses.size());
+  for (const CoverWitness& w : witnesses) samples.push_back(w.sample);
+  c.holes = count_holes_at(samples, all, default_coverage_tolerance(point_set_diagonal(ps), view.header().epsilon));
+  return c;
 }
 
 } // namespace
@@ -58,39 +104,74 @@ int build_point_set_store(const PointBuildArgs& args) {
                  seconds_estimate, e.radius, e.spacing > 0 ? e.radius / e.spacing : 0.0, e.noise, e.fallbacks);
   Result<SampledModel> sampled = sample_point_set(ps, e, args.sampling);
   if (!sampled) return fail(sampled.error());
+  const auto t_simplify = std::chrono::steady_clock::now();
+  PointSimplifyStats stats;
+  const CoverResult& cover = stats.cover;
+  if (args.simplify) {
+    sampled = simplify_point_samples(ps, e, sampled.value(), args.cover, &stats);
+    if (!sampled) return fail(sampled.error());
+    if (!args.quiet)
+      std::fprintf(stderr, "dpbuild: simplified against %llu witnesses (%zu DPs added where no point's DP reached, %llu left uncovered): %zu of %zu DPs kept in %.3f s\n",
+                   (unsigned long long)cover.witnesses, stats.added_dps, (unsigned long long)cover.uncovered_witnesses,
+                   sampled.value().dps.size(), ps.positions.size(), seconds_since(t_simplify));
+  }
+  const double seconds_simplify = args.simplify ? seconds_since(t_simplify) : 0.0;
   const SampledModel& s = sampled.value();
   const std::string name = std::filesystem::path(args.input).stem().string();
   Result<StoreContents> contents = build_store_contents(s, name, args.codec);
   if (!contents) return fail(contents.error());
+  contents.value().note = nlohmann::json{{"estimator", estimator_settings(ps, e, args.estimator)}}.dump();
   Result<std::vector<std::uint8_t>> bytes = serialize_store(contents.value());
   if (!bytes) return fail(bytes.error());
   if (Status st = write_file_atomic(args.output, bytes.value()); !st) return fail(st.error());
   const double seconds = seconds_since(t0);
   if (!args.quiet)
-    std::fprintf(stderr, "dpbuild: wrote %s (%zu DPs, not simplified; %zu bytes, %zu chunks) in %.3f s\n", args.output.c_str(),
-                 s.dps.size(), bytes.value().size(), contents.value().chunks.size(), seconds);
+    std::fprintf(stderr, "dpbuild: wrote %s (%zu DPs%s; %zu bytes, %zu chunks) in %.3f s\n", args.output.c_str(),
+                 s.dps.size(), args.simplify ? "" : ", not simplified", bytes.value().size(), contents.value().chunks.size(), seconds);
+  std::optional<PointCheck> check;
+  if (args.check) {
+    Result<PointCheck> c = check_point_store(args.output, ps, e);
+    if (!c) return fail(c.error());
+    check = c.value();
+    if (!args.quiet)
+      std::fprintf(stderr, "dpbuild: check: %llu of %llu witnesses uncovered, %llu non-finite DPs\n",
+                   (unsigned long long)check->holes.uncovered, (unsigned long long)check->holes.samples,
+                   (unsigned long long)check->nonfinite);
+  }
   if (args.json) {
-    const nlohmann::json j = {{"model", name},
-                              {"input", args.input},
-                              {"output", args.output},
-                              {"kind", ps.is_mesh() ? "mesh" : "cloud"},
-                              {"points", ps.positions.size()},
-                              {"triangles", ps.triangles.size()},
-                              {"codec", codec_name(args.codec)},
-                              {"epsilon", s.epsilon},
-                              {"delta", s.delta},
-                              {"origin", {s.origin.x, s.origin.y, s.origin.z}},
-                              {"dps", s.dps.size()},
-                              {"simplified", false},
-                              {"chunks", contents.value().chunks.size()},
-                              {"bytes", bytes.value().size()},
-                              {"bytes_per_dp", double(bytes.value().size()) / double(s.dps.size())},
-                              {"raw_bytes", s.dps.size() * k_raw_dp_bytes},
-                              {"seconds", seconds},
-                              {"estimator", estimator_json(e, args.estimator, seconds_estimate)}};
+    nlohmann::json j = {{"model", name},
+                        {"input", args.input},
+                        {"output", args.output},
+                        {"kind", ps.is_mesh() ? "mesh" : "cloud"},
+                        {"points", ps.positions.size()},
+                        {"triangles", ps.triangles.size()},
+                        {"codec", codec_name(args.codec)},
+                        {"epsilon", s.epsilon},
+                        {"delta", s.delta},
+                        {"origin", {s.origin.x, s.origin.y, s.origin.z}},
+                        {"dps", s.dps.size()},
+                        {"simplified", args.simplify},
+                        {"chunks", contents.value().chunks.size()},
+                        {"bytes", bytes.value().size()},
+                        {"bytes_per_dp", double(bytes.value().size()) / double(s.dps.size())},
+                        {"raw_bytes", s.dps.size() * k_raw_dp_bytes},
+                        {"seconds", seconds},
+                        {"estimator", estimator_json(ps, e, args.estimator, seconds_estimate)}};
+    if (args.simplify)
+      j["simplify"] = {{"method", "greedy cover of the witnesses"},
+                       {"witnesses", cover.witnesses},
+                       {"uncovered_witnesses", cover.uncovered_witnesses},
+                       {"added_dps", stats.added_dps},
+                       {"seconds", seconds_simplify}};
+    if (check) {
+      j["holes_samples"] = check->holes.samples;
+      j["holes_uncovered"] = check->holes.uncovered;
+      j["holes_fraction"] = check->holes.fraction();
+      j["nonfinite_dps"] = check->nonfinite;
+    }
     std::cout << j.dump() << "\n";
   }
-  return 0;
+  return check && (check->holes.uncovered > 0 || check->nonfinite > 0) ? 3 : 0;
 }
 
 } // namespace dp::tools

@@ -1,10 +1,12 @@
-// dpbuild for meshes and point clouds (.ply .off .stl .xyz .las): DPs at the
-// input's points with estimated curvature, stored unsimplified.
+// dpbuild for meshes and point clouds (.ply .obj .off .stl .xyz .las): DPs at
+// the input's points with estimated curvature, simplified against the input
+// (dp/point_simplify.hpp) unless told not to.
 #pragma once
 
 #include <dp/codec.hpp>
 #include <dp/curvature_estimate.hpp>
 #include <dp/point_sampling.hpp>
+#include <dp/simplify_cover.hpp>
 
 #include <string>
 
@@ -15,13 +17,17 @@ struct PointBuildArgs {
   Codec codec = Codec::dpq;
   PointSamplingParams sampling;
   EstimatorParams estimator;
+  bool simplify = true;
+  CoverParams cover;
+  bool check = false; // after writing: decode the store, count the witnesses it leaves uncovered
   bool json = false, quiet = false;
 };
 
-// Reads, estimates, samples, encodes and writes; prints progress on stderr
+// Reads, estimates, samples, simplifies, encodes and writes (the estimator's
+// settings in the store's note, store_note.hpp); prints progress on stderr
 // (unless quiet) and one JSON summary on stdout (with json), the estimator's
-// settings and figures included. Returns the process exit status (0, or 1
-// after printing the error).
+// settings and figures included. Returns the process exit status (0; 1 after
+// printing an error; 3 when the check finds NaN/Inf or holes).
 int build_point_set_store(const PointBuildArgs& args);
 
 } // namespace dp::tools

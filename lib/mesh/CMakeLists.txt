@@ -3,4 +3,4 @@
 # normal orientation by propagation).
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nanoflann REQUIRED)
-dp_add_library(mesh DEPENDS dp_surface PRIVATE Eigen3::Eigen nanoflann::nanoflann Threads::Threads)
+dp_add_library(mesh DEPENDS dp_surface dp_simplify PRIVATE Eigen3::Eigen nanoflann::nanoflann Threads::Threads)

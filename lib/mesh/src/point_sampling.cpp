@@ -45,8 +45,10 @@ std::vector<std::uint32_t> spatial_order(const std::vector<glm::dvec3>& p, const
   return order;
 }
 
-DifferentialPoint dp_of(const SurfaceFrame& f, const glm::dvec3& origin, double epsilon, double delta,
-                        const PointSamplingParams& params) {
+} // namespace
+
+DifferentialPoint point_dp(const SurfaceFrame& f, const glm::dvec3& origin, double epsilon, double delta,
+                           const PointSamplingParams& params) {
   DifferentialPoint d;
   d.position = glm::vec3(f.position - origin);
   d.normal = glm::vec3(f.normal);
@@ -61,8 +63,6 @@ DifferentialPoint dp_of(const SurfaceFrame& f, const glm::dvec3& origin, double 
   return d;
 }
 
-} // namespace
-
 glm::dvec3 point_set_origin(const PointSet& set) { return point_origin(bounds_of(set.positions)); }
 
 Result<SampledModel> sample_point_set(const PointSet& set, const CurvatureEstimate& est, const PointSamplingParams& params) {
@@ -72,7 +72,7 @@ Result<SampledModel> sample_point_set(const PointSet& set, const CurvatureEstima
     return make_error(ErrorCode::invalid_argument, "sample_point_set: the estimate does not match the point set");
   SampledModel s;
   s.epsilon = params.epsilon;
-  s.delta = params.delta > 0 ? params.delta : k_default_delta_spacings * est.spacing;
+  s.delta = params.delta > 0 ? params.delta : k_point_delta_spacings * est.spacing;
   if (!(s.delta > 0)) s.delta = 1.0;
   const Bounds b = bounds_of(set.positions);
   s.origin = point_set_origin(set);
@@ -80,7 +80,7 @@ Result<SampledModel> sample_point_set(const PointSet& set, const CurvatureEstima
   s.dps.reserve(order.size());
   for (std::size_t i = 0; i < order.size(); ++i) {
     if (i % k_point_chunk_dps == 0) s.patch_first.push_back(static_cast<std::uint32_t>(i));
-    s.dps.push_back(dp_of(est.frames[order[i]], s.origin, s.epsilon, s.delta, params));
+    s.dps.push_back(point_dp(est.frames[order[i]], s.origin, s.epsilon, s.delta, params));
     if (!is_finite(s.dps.back()))
       return make_error(ErrorCode::non_finite, "sample_point_set: point " + std::to_string(order[i]) + " gives a non-finite DP");
   }
