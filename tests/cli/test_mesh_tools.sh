@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # dpbuild on meshes and point clouds through the real binary: an OFF mesh and
-# an XYZ cloud (an octahedron subdivided onto the unit sphere, written here),
-# the estimator's settings in --json, a readable store, clear refusals.
+# an XYZ cloud (a latitude-longitude sphere, written here) and the same mesh
+# as OBJ polygons; simplified and checked against the input, the estimator's
+# settings in --json and the store's note, a readable store, clear refusals.
 set -u
 bin=$1
 tmp=$(mktemp -d)
@@ -26,16 +27,30 @@ awk 'BEGIN {
 }' > "$tmp/sphere.off"
 awk 'NR > 2 && NF == 3 { print }' "$tmp/sphere.off" > "$tmp/sphere.xyz"
 
-timeout 120 "$bin/dpbuild" "$tmp/sphere.off" -o "$tmp/mesh.dps" --json -q > "$tmp/mesh.json"
-check "OFF mesh build exit 0" test $? -eq 0
-check "one DP per vertex" test "$(json_field "$tmp/mesh.json" dps)" = 3202
+timeout 120 "$bin/dpbuild" "$tmp/sphere.off" -o "$tmp/mesh.dps" --json -q --check > "$tmp/mesh.json"
+check "OFF mesh build --check exit 0 (every witness covered)" test $? -eq 0
+dps=$(json_field "$tmp/mesh.json" dps)
+check "simplified: fewer than half the 3202 vertices kept" test "$dps" -lt 1601
+check "simplified, said so" test "$(json_field "$tmp/mesh.json" simplified)" = true
 check "kind mesh" test "$(json_field "$tmp/mesh.json" kind)" = '"mesh"'
-check "estimator settings in --json" grep -q '"estimator":{"degree":2,' "$tmp/mesh.json"
-check "not simplified, said so" test "$(json_field "$tmp/mesh.json" simplified)" = false
+check "no witness uncovered" test "$(json_field "$tmp/mesh.json" holes_uncovered)" = 0
+check "estimator settings in --json" grep -q '"estimator":{"degree":2,.*"orientation":"mesh winding"' "$tmp/mesh.json"
 timeout 120 "$bin/dpinfo" "$tmp/mesh.dps" --json --verify > "$tmp/info.json"
 check "dpinfo --verify exit 0" test $? -eq 0
 check "dpinfo nonfinite 0" test "$(json_field "$tmp/info.json" nonfinite)" = 0
-check "dpinfo dps 3202" test "$(json_field "$tmp/info.json" dps)" = 3202
+check "dpinfo dps as built" test "$(json_field "$tmp/info.json" dps)" = "$dps"
+check "the estimator's settings in the store's note" grep -q '"note":{"estimator":{"degree":2,.*"radius_spacings"' "$tmp/info.json"
+timeout 120 "$bin/dpbuild" "$tmp/sphere.off" -o "$tmp/all.dps" --json -q --no-simplify > "$tmp/all.json"
+check "--no-simplify: one DP per vertex" test "$(json_field "$tmp/all.json" dps)" = 3202
+
+# The same mesh as OBJ polygons (1-based, v//vn corners, a comment and a group): the same DPs.
+awk 'NR == 2 { nv = $1; next } NR > 2 && NR <= nv + 2 { print "v", $0; next }
+     NR > nv + 2 { print "f " $2 + 1 "//1 " $3 + 1 "//1 " $4 + 1 "//1" }
+     NR == 1 { print "# sphere\nvn 0 0 1\ng s" }' "$tmp/sphere.off" > "$tmp/sphere.obj"
+timeout 120 "$bin/dpbuild" "$tmp/sphere.obj" -o "$tmp/obj.dps" --json -q > "$tmp/obj.json"
+check "OBJ mesh build exit 0" test $? -eq 0
+check "OBJ read as a mesh" test "$(json_field "$tmp/obj.json" kind)" = '"mesh"'
+check "OBJ gives the OFF's DP count" test "$(json_field "$tmp/obj.json" dps)" = "$dps"
 
 timeout 120 "$bin/dpbuild" "$tmp/sphere.xyz" -o "$tmp/cloud.dps" --json -q --radius 0.5 --jet-degree 3 > "$tmp/cloud.json"
 check "XYZ cloud build exit 0" test $? -eq 0
@@ -47,7 +62,8 @@ check "cloud normals propagated" grep -q '"propagated_normals":true' "$tmp/cloud
 printf 'ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n1 1\n' > "$tmp/bad.ply"
 expect_fail "malformed PLY names file and line" 1 "bad.ply:9: too few values" "$bin/dpbuild" "$tmp/bad.ply" -o "$tmp/bad.dps" -q
 check "no store written for a bad input" test ! -e "$tmp/bad.dps"
-expect_fail "--check refused for meshes" 2 "not checked yet" "$bin/dpbuild" "$tmp/sphere.off" -o "$tmp/x.dps" --check -q
+printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n' > "$tmp/bad.obj"
+expect_fail "OBJ face index out of range names file and line" 1 "bad.obj:4: vertex index 3 outside 0..2" "$bin/dpbuild" "$tmp/bad.obj" -o "$tmp/bad.dps" -q
 
 echo "mesh tools: $pass passed, $failures failed"
 [ "$failures" -eq 0 ]
