@@ -3,9 +3,14 @@
 # download into BUILD/cgal-demo, never committed: the data carries no licence
 # of its own): bunny00.off (mesh), kitten.xyz (cloud with normals), hippo1.ply
 # (binary PLY cloud) and urban.las (airborne lidar, LAS 1.2 format 3, from
-# examples.tar.gz). One row per model in BUILD/real_data.txt: points in, DPs
-# out, bytes per DP, estimator radius and noise, seconds. Exit 77 (skipped)
-# when the package cannot be fetched.
+# examples.tar.gz), each simplified against the input and checked (--check:
+# no witness uncovered, no NaN/Inf), the estimator's settings in the store's
+# note. bunny00 must keep at most a quarter of its vertices as DPs and reach
+# 28 dB foreground PSNR against the mesh's reference render in three views
+# (the issue's bound; skipped without the client).
+# One row per model in BUILD/real_data.txt: points in, DPs out, bytes per DP,
+# estimator radius and noise, seconds. Exit 77 (skipped) when the package
+# cannot be fetched.
 #   real_data.sh BUILD_DIR
 set -u
 build=$1
@@ -35,13 +40,15 @@ for f in meshes/bunny00.off:37706 points_3/kitten.xyz:5210 points_3/hippo1.ply:6
   path=$data/data/${f%%:*}
   want=${f##*:}
   name=$(basename "$path")
-  timeout 300 "$bin/dpbuild" "$path" -o "$build/real_$name.dps" --json -q > "$build/real_$name.json"
-  check "$name: dpbuild exit 0" test $? -eq 0
-  check "$name: one DP per point ($want)" test "$(json_field "$build/real_$name.json" dps)" = "$want"
+  timeout 300 "$bin/dpbuild" "$path" -o "$build/real_$name.dps" --check --json -q > "$build/real_$name.json"
+  check "$name: dpbuild --check exit 0 (no witness uncovered, no NaN/Inf)" test $? -eq 0
+  check "$name: $want points read" test "$(json_field "$build/real_$name.json" points)" = "$want"
+  check "$name: simplified, every witness covered" test "$(json_field "$build/real_$name.json" holes_uncovered)" = 0
   check "$name: no fallback frames" grep -q '"fallbacks":0,' "$build/real_$name.json"
   timeout 120 "$bin/dpinfo" "$build/real_$name.dps" --json --verify > "$build/real_$name.info.json"
   check "$name: store verifies" test $? -eq 0
   check "$name: no non-finite DP" test "$(json_field "$build/real_$name.info.json" nonfinite)" = 0
+  check "$name: the estimator's settings in the store's note" grep -q '"note":{"estimator":{.*"radius_spacings"' "$build/real_$name.info.json"
   python3 - "$build/real_$name.json" >> "$rows" << 'PY'
 import json, sys
 j = json.load(open(sys.argv[1])); e = j["estimator"]
@@ -50,5 +57,28 @@ print("%-10s %-6s %8d %8d %8.2f %10.2f %12.3f %8.2f" % (j["model"], j["kind"], j
 PY
 done
 cat "$rows"
+
+# bunny00: the dp path against the mesh's own reference render.
+bunny=$build/real_bunny00.off
+check "bunny00: at least 4x fewer DPs than vertices" test "$(json_field "$bunny.json" dps)" -le $((37706 / 4))
+if [ -x "$bin/dpview" ] && [ -x "$bin/dpcompare" ]; then
+  for view in front three-quarter top; do
+    timeout 300 "$bin/dpview" --store "$bunny.dps" --up y --view $view --headless --out "$build/real_bunny_dp_$view.png" > /dev/null 2>&1 &&
+      timeout 300 "$bin/dpview" --store "$bunny.dps" --model "$data/data/meshes/bunny00.off" --shading reference --up y \
+        --view $view --headless --out "$build/real_bunny_ref_$view.png" > /dev/null 2>&1
+    check "bunny00 $view: rendered" test $? -eq 0
+    "$bin/dpcompare" "$build/real_bunny_dp_$view.png" "$build/real_bunny_ref_$view.png" --json > "$build/real_bunny_$view.json"
+    psnr=$(json_number "$build/real_bunny_$view.json" psnr_foreground)
+    holes=$(json_number "$build/real_bunny_$view.json" holes)
+    echo "bunny00 $view: foreground PSNR $psnr dB, interior $(json_number "$build/real_bunny_$view.json" psnr_interior) dB, hole pixels $holes"
+    check "bunny00 $view: foreground PSNR >= 28 dB" awk -v p="$psnr" 'BEGIN { exit !(p >= 28) }'
+    # Coverage holes are checked above (no witness uncovered); in the picture the
+    # front view loses two silhouette pixels at the open base to the mesh (2.9e-5
+    # of the foreground): a few such pixels pass, a gap in the surface would not.
+    check "bunny00 $view: hole pixels at most 1e-4 of the foreground" awk -v h="$holes" 'BEGIN { exit !(h <= 1e-4) }'
+  done
+else
+  echo "bunny00: no client built (dpview, dpcompare); the PSNR bound is not checked"
+fi
 echo "real data: $pass passed, $failures failed"
 [ "$failures" -eq 0 ]
