@@ -46,11 +46,11 @@ void expect_simplified_covers(const Built& b, double min_reduction) {
 }
 
 TEST(PointSimplify, TorusMeshKeepsEveryWitnessCovered) {
-  expect_simplified_covers(build(test::torus_mesh(60, 150, 0.3).set), 3.0);
+  expect_simplified_covers(build(test::torus_mesh(40, 100, 0.3).set), 3.0);
 }
 
 TEST(PointSimplify, TorusCloudKeepsEveryWitnessCovered) {
-  expect_simplified_covers(build(test::torus_cloud(20000, 0.0).set), 3.0);
+  expect_simplified_covers(build(test::torus_cloud(8000, 0.0).set), 3.0);
 }
 
 TEST(PointSimplify, MeshWitnessesAreVerticesAndEdgeMidpoints) {

@@ -107,11 +107,11 @@ void flip(SurfaceFrame& f) {
 // them to agree along the propagation tree (fallback frames without a normal
 // stay out of it).
 void orient_frames(const Setup& s, const mesh_detail::PointIndex& index, const std::vector<char>& has_normal,
-                   std::vector<SurfaceFrame>& frames) {
+                   const std::vector<std::uint32_t>& order, std::vector<SurfaceFrame>& frames) {
   std::vector<glm::dvec3> n(frames.size(), glm::dvec3(0.0));
   for (std::size_t i = 0; i < frames.size(); ++i)
     if (has_normal[i]) n[i] = frames[i].normal;
-  mesh_detail::orient_by_propagation(s.points, index, n, s.threads);
+  mesh_detail::orient_by_propagation(s.points, index, n, s.threads, order);
   for (std::size_t i = 0; i < frames.size(); ++i)
     if (has_normal[i] && glm::dot(n[i], frames[i].normal) < 0) flip(frames[i]);
 }
@@ -193,14 +193,16 @@ Result<CurvatureEstimate> estimate_curvature(const PointSet& set, const Estimato
   est.frames.resize(set.positions.size());
   std::vector<char> has_normal(set.positions.size(), 1);
   std::atomic<std::size_t> fallbacks{0};
-  mesh_detail::parallel_for(set.positions.size(), est.threads, [&](std::size_t i) {
+  const std::vector<std::uint32_t> order = mesh_detail::locality_order(set.positions);
+  mesh_detail::parallel_for(set.positions.size(), est.threads, [&](std::size_t k) {
+    const std::size_t i = order[k];
     if (!fit_point(s, params, start[i], i, est.frames[i])) {
       est.frames[i] = flat_frame(set.positions[i], start[i]);
       has_normal[i] = glm::length(start[i]) > 0;
       fallbacks.fetch_add(1, std::memory_order_relaxed);
     }
   });
-  if (est.propagated_normals) orient_frames(s, index, has_normal, est.frames);
+  if (est.propagated_normals) orient_frames(s, index, has_normal, order, est.frames);
   est.fallbacks = fallbacks.load();
   return est;
 }

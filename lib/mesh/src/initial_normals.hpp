@@ -28,7 +28,8 @@ inline constexpr std::size_t k_orientation_neighbours = 10;
 // cost 1 - |n_i . n_j|, grown on one thread from the point of largest z in
 // each component (its normal turned to +z), each normal turned to agree with
 // its tree parent's. Zero normals are left as they are. Deterministic.
+// order: every index once (locality_order), the order the graph's queries run in.
 void orient_by_propagation(const std::vector<glm::dvec3>& points, const PointIndex& index, std::vector<glm::dvec3>& normals,
-                           int threads);
+                           int threads, const std::vector<std::uint32_t>& order);
 
 } // namespace dp::mesh_detail

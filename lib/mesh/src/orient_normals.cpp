@@ -19,10 +19,12 @@ struct Edge {
 };
 
 // Row i: the k_orientation_neighbours nearest other points of i (fewer for a small set; UINT32_MAX pads).
-std::vector<std::uint32_t> neighbour_graph(const std::vector<glm::dvec3>& points, const PointIndex& index, int threads) {
+std::vector<std::uint32_t> neighbour_graph(const std::vector<glm::dvec3>& points, const PointIndex& index, int threads,
+                                           const std::vector<std::uint32_t>& order) {
   constexpr std::size_t k = k_orientation_neighbours;
   std::vector<std::uint32_t> graph(points.size() * k, UINT32_MAX);
-  parallel_for(points.size(), threads, [&](std::size_t i) {
+  parallel_for(points.size(), threads, [&](std::size_t j) {
+    const std::size_t i = order[j];
     thread_local std::vector<Neighbour> nb;
     index.nearest(points[i], k + 1, nb);
     std::size_t n = 0;
@@ -55,17 +57,17 @@ void grow(const std::vector<std::uint32_t>& graph, std::vector<glm::dvec3>& norm
 } // namespace
 
 void orient_by_propagation(const std::vector<glm::dvec3>& points, const PointIndex& index, std::vector<glm::dvec3>& normals,
-                           int threads) {
-  const std::vector<std::uint32_t> graph = neighbour_graph(points, index, threads);
+                           int threads, const std::vector<std::uint32_t>& order) {
+  const std::vector<std::uint32_t> graph = neighbour_graph(points, index, threads, order);
   std::vector<char> reached(points.size(), 0);
   for (std::size_t i = 0; i < points.size(); ++i)
     if (glm::length(normals[i]) == 0) reached[i] = 1;
-  std::vector<std::uint32_t> order(points.size());
-  std::iota(order.begin(), order.end(), 0u);
-  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+  std::vector<std::uint32_t> seeds(points.size());
+  std::iota(seeds.begin(), seeds.end(), 0u);
+  std::sort(seeds.begin(), seeds.end(), [&](std::uint32_t a, std::uint32_t b) {
     return points[a].z > points[b].z || (points[a].z == points[b].z && a < b);
   });
-  for (std::uint32_t seed : order) {
+  for (std::uint32_t seed : seeds) {
     if (reached[seed]) continue;
     if (normals[seed].z < 0) normals[seed] = -normals[seed];
     grow(graph, normals, reached, seed);

@@ -1,7 +1,11 @@
 // PointIndex on nanoflann's single-index k-d tree.
 #include "point_index.hpp"
 
+#include <glm/common.hpp>
 #include <nanoflann.hpp>
+
+#include <algorithm>
+#include <numeric>
 
 namespace dp::mesh_detail {
 namespace {
@@ -16,7 +20,32 @@ struct Adaptor {
 
 using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Adaptor>, Adaptor, 3, std::uint32_t>;
 
+// The bits of v (< 1024) spread to every third bit.
+std::uint64_t spread(std::uint64_t v) {
+  v = (v | (v << 16)) & 0x030000FF;
+  v = (v | (v << 8)) & 0x0300F00F;
+  v = (v | (v << 4)) & 0x030C30C3;
+  v = (v | (v << 2)) & 0x09249249;
+  return v;
+}
+
 } // namespace
+
+std::vector<std::uint32_t> locality_order(const std::vector<glm::dvec3>& points) {
+  std::vector<std::uint32_t> order(points.size());
+  std::iota(order.begin(), order.end(), 0u);
+  if (points.empty()) return order;
+  glm::dvec3 lo = points.front(), hi = lo;
+  for (const glm::dvec3& p : points) lo = glm::min(lo, p), hi = glm::max(hi, p);
+  const glm::dvec3 scale = 1023.0 / glm::max(hi - lo, glm::dvec3(1e-300));
+  std::vector<std::uint64_t> key(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const glm::dvec3 c = glm::clamp((points[i] - lo) * scale, 0.0, 1023.0);
+    key[i] = spread(std::uint64_t(c.x)) | spread(std::uint64_t(c.y)) << 1 | spread(std::uint64_t(c.z)) << 2;
+  }
+  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return key[a] < key[b] || (key[a] == key[b] && a < b); });
+  return order;
+}
 
 struct PointIndex::Impl {
   Adaptor adaptor;

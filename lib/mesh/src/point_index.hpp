@@ -15,6 +15,12 @@ struct Neighbour {
   double distance2; // squared distance, model units^2
 };
 
+// The point indices in Morton (Z-curve) order of a 1024^3 grid over their
+// bounds: queries made in this order touch the tree and the points a
+// neighbour's query just touched, so they hit the cache (the estimator's
+// k-d tree searches run about twice as fast on a shuffled cloud).
+std::vector<std::uint32_t> locality_order(const std::vector<glm::dvec3>& points);
+
 class PointIndex {
 public:
   explicit PointIndex(const std::vector<glm::dvec3>& points);
