@@ -1,5 +1,7 @@
 add_executable(dp_bench_sampling bench_sampling.cpp)
 target_link_libraries(dp_bench_sampling PRIVATE dp_surface benchmark::benchmark)
+add_executable(dp_bench_simplify bench_simplify.cpp)
+target_link_libraries(dp_bench_simplify PRIVATE dp_simplify benchmark::benchmark)
 add_executable(dp_bench_codecs bench_codecs.cpp)
 target_link_libraries(dp_bench_codecs PRIVATE dp_builder benchmark::benchmark)
 

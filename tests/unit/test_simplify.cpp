@@ -21,7 +21,8 @@ struct Outcome {
   SimplifyResult result;
 };
 
-Outcome run(const Model& model, int grid, double delta = 0.0, bool across = true) {
+Outcome run(const Model& model, int grid, double delta = 0.0, bool across = true,
+            std::size_t tile_dps = SimplifyParams{}.tile_dps) {
   SamplingParams sp;
   sp.grid = grid;
   sp.delta = delta;
@@ -29,6 +30,7 @@ Outcome run(const Model& model, int grid, double delta = 0.0, bool across = true
   o.sampled = sample_model(model, sp).value();
   SimplifyParams params;
   params.across_patches = across;
+  params.tile_dps = tile_dps;
   Result<SimplifyResult> r = simplify(model, o.sampled, params);
   EXPECT_TRUE(r.ok()) << (r.ok() ? "" : r.error().describe());
   o.result = r.value();
@@ -116,11 +118,52 @@ TEST(Simplify, TeapotAcrossPatchBordersBeatsWithinPatches) {
   expect_no_holes(teapot, within, "teapot within");
 }
 
+// Tiles: teapot grid 24 (18,432 DPs, 576 a patch) in tiles of 3 patches and
+// in blocks of a ninth of a patch (tile_dps 256: blocks of 8 x 8, 288 tiles), against one tile for the whole
+// model. The fix-up along the tile borders must leave no holes and keep the
+// count within 3% of the single pass.
+TEST(Simplify, TilesWithBorderFixupMatchOnePass) {
+  const Model teapot = builtin_model("teapot").value();
+  const Outcome one = run(teapot, 24, 0.0, true, std::size_t(1) << 31);
+  EXPECT_EQ(one.result.tiles, 1u);
+  EXPECT_EQ(one.result.border_candidates, 0u);
+  for (std::size_t tile_dps : {std::size_t(3 * 576), std::size_t(256)}) {
+    const Outcome tiled = run(teapot, 24, 0.0, true, tile_dps);
+    std::printf("tiles of %zu DPs: %zu tiles, %zu kept (one tile: %zu), %llu border candidates\n", tile_dps,
+                tiled.result.tiles, tiled.kept.dps.size(), one.kept.dps.size(),
+                (unsigned long long)tiled.result.border_candidates);
+    EXPECT_GT(tiled.result.tiles, 1u);
+    EXPECT_GT(tiled.result.border_candidates, 0u);
+    EXPECT_EQ(tiled.result.kept.size() + tiled.result.prune_order.size(), tiled.sampled.dps.size());
+    EXPECT_LE(tiled.kept.dps.size() * 100, one.kept.dps.size() * 103) << tile_dps;
+    expect_no_holes(teapot, tiled, "teapot tiled");
+  }
+}
+
+// A patch split into blocks, within patches: the fix-up joins the blocks of
+// one patch but never lets one patch cover another.
+TEST(Simplify, TiledWithinPatchesStaysWithinPatches) {
+  const Model sphere = builtin_model("sphere8").value();
+  const Outcome tiled = run(sphere, 30, 0.0, false, 400); // blocks of 10 x 10 cells
+  const Outcome one = run(sphere, 30, 0.0, false, std::size_t(1) << 31);
+  EXPECT_GT(tiled.result.tiles, sphere.patches.size());
+  EXPECT_LE(tiled.kept.dps.size() * 100, one.kept.dps.size() * 103);
+  expect_no_holes(sphere, tiled, "sphere8 tiled within patches");
+}
+
 TEST(Simplify, IsDeterministic) {
   const Model model = builtin_model("sphere8").value();
   const Outcome a = run(model, 20), b = run(model, 20);
   EXPECT_EQ(a.result.kept, b.result.kept);
   EXPECT_EQ(a.result.prune_order, b.result.prune_order);
+  // Tiles run on all threads: one thread gives the same result.
+  const Outcome tiled = run(model, 20, 0.0, true, 200); // blocks of 7 x 7 cells
+  setenv("DP_THREADS", "1", 1);
+  const Outcome serial = run(model, 20, 0.0, true, 200);
+  unsetenv("DP_THREADS");
+  EXPECT_GT(tiled.result.tiles, 1u);
+  EXPECT_EQ(tiled.result.kept, serial.result.kept);
+  EXPECT_EQ(tiled.result.prune_order, serial.result.prune_order);
 }
 
 TEST(Simplify, RejectsMismatchedInput) {

@@ -2,6 +2,7 @@
 #include <dp/geometry.hpp>
 
 #include "spatial_hash.hpp"
+#include "witness_grid.hpp"
 
 #include <dp/parallel.hpp>
 
@@ -9,32 +10,56 @@
 #include <glm/geometric.hpp>
 
 #include <algorithm>
+#include <span>
 #include <cmath>
 #include <string>
 
 namespace dp {
 
-// Through for_each_cell_centre: the derivatives (144 B a point) are only
-// needed until the normal is taken, so the scratch stays a few MB at any grid
-// instead of 144 B per sample (181 MB a patch at the witnesses of grid 280).
+namespace detail {
+
+// 16 rows of derivatives at a time (144 B a point): they are only needed
+// until the normal is taken, so the scratch stays a few MB at any grid
+// instead of 144 B per sample. The (u, v) of a cell centre is computed as
+// for_each_cell_centre computes it, so the points are sampling's own.
+Status sample_surface_rect(const Patch& patch, std::size_t n, bool flip, std::size_t r0, std::size_t r1,
+                           std::size_t c0, std::size_t c1, std::vector<SurfaceSample>& out) {
+  constexpr std::size_t k_block_rows = 16;
+  const std::size_t width = c1 - c0;
+  out.resize((r1 - r0) * width);
+  const double du = (patch.u1 - patch.u0) / double(n), dv = (patch.v1 - patch.v0) / double(n);
+  std::vector<double> us(r1 - r0), vs(width);
+  for (std::size_t i = r0; i < r1; ++i) us[i - r0] = patch.u0 + (double(i) + 0.5) * du;
+  for (std::size_t j = c0; j < c1; ++j) vs[j - c0] = patch.v0 + (double(j) + 0.5) * dv;
+  const int orientation = flip ? -1 : 1;
+  std::vector<SurfaceDerivatives> derivs(std::min(r1 - r0, k_block_rows) * width);
+  for (std::size_t b0 = 0; b0 < r1 - r0; b0 += k_block_rows) {
+    const std::size_t rows = std::min(k_block_rows, r1 - r0 - b0);
+    evaluate_grid(patch, std::span<const double>(us).subspan(b0, rows), vs,
+                  std::span<SurfaceDerivatives>(derivs).first(rows * width));
+    for (std::size_t i = 0; i < rows; ++i)
+      for (std::size_t j = 0; j < width; ++j) {
+        const SurfaceDerivatives& d = derivs[i * width + j];
+        glm::dvec3 normal = glm::cross(d.pu, d.pv) * double(orientation);
+        const double len = glm::length(normal);
+        if (len > 1e-10 * (glm::dot(d.pu, d.pu) + glm::dot(d.pv, d.pv)) && std::isfinite(len)) {
+          normal /= len;
+        } else {
+          Result<SurfaceFrame> f = surface_frame(patch, us[b0 + i], vs[j], orientation);
+          if (!f) return f.error();
+          normal = f.value().normal;
+        }
+        out[(b0 + i) * width + j] = SurfaceSample{glm::vec3(d.p), glm::vec3(normal)};
+      }
+  }
+  return {};
+}
+
+} // namespace detail
+
 Status sample_surface(const Patch& patch, int grid, bool flip, std::vector<SurfaceSample>& out) {
   const std::size_t n = std::size_t(grid);
-  out.resize(n * n);
-  const int orientation = flip ? -1 : 1;
-  return for_each_cell_centre(patch, n, [&](std::size_t i, std::size_t j, double u, double v,
-                                            const SurfaceDerivatives& d) -> Status {
-    glm::dvec3 normal = glm::cross(d.pu, d.pv) * double(orientation);
-    const double len = glm::length(normal);
-    if (len > 1e-10 * (glm::dot(d.pu, d.pu) + glm::dot(d.pv, d.pv)) && std::isfinite(len)) {
-      normal /= len;
-    } else {
-      Result<SurfaceFrame> f = surface_frame(patch, u, v, orientation);
-      if (!f) return f.error();
-      normal = f.value().normal;
-    }
-    out[i * n + j] = SurfaceSample{glm::vec3(d.p), glm::vec3(normal)};
-    return {};
-  });
+  return detail::sample_surface_rect(patch, n, flip, 0, n, 0, n, out);
 }
 
 CoverageTolerance default_coverage_tolerance(double diagonal, double epsilon) {
@@ -55,6 +80,7 @@ Result<HolesReport> count_holes(const Model& model, int grid, bool flip, std::sp
   for (const DifferentialPoint& q : dps) reach = std::max(reach, coverage_radius(q, tol));
   detail::SpatialHash index(reach);
   for (std::uint32_t i = 0; i < dps.size(); ++i) index.insert(dps[i].position, i);
+  index.build();
   // Patches are counted on every core, each into its own slot; the counts
   // are integers, so the sum is the one-thread sum.
   const std::size_t patches = model.patches.size();

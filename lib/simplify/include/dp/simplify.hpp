@@ -18,6 +18,7 @@
 #include <dp/patch.hpp>
 #include <dp/sampling.hpp>
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -32,6 +33,14 @@ struct SimplifyParams {
   // diagonal, frame 0.25 degree, curvature 1%), so a dpq store has no holes either.
   double reserve_relative = 0.02;
   double reserve_diagonal_fraction = 2e-5;
+  // Largest tile, in sampled DPs: the pruning runs tile by tile (whole patches
+  // in file order up to this many DPs; a patch larger than this in blocks of
+  // at most a quarter of it) on all threads, then a fix-up along the tile
+  // borders (docs/simplification.md). Memory is a tile's witnesses and
+  // neighbour lists per thread, about 0.9 KB a DP of the tile at the default
+  // density. A model within one tile (the teapot up to grid 90) is pruned in
+  // one pass, exactly as without tiles.
+  std::size_t tile_dps = std::size_t(1) << 18;
 };
 
 struct SimplifyResult {
@@ -39,6 +48,8 @@ struct SimplifyResult {
   std::vector<std::uint32_t> prune_order; // indices of the pruned DPs, in pruning order
   std::uint64_t witnesses = 0;
   std::uint64_t uncovered_witnesses = 0;  // not covered even before pruning (holes of the sampling itself)
+  std::size_t tiles = 0;                  // tiles of the first pass
+  std::uint64_t border_candidates = 0;    // DPs the border fix-up reconsidered
 };
 
 // `sampled` must come from sample_model(model, ...) (its grid, orientation,
