@@ -225,7 +225,7 @@ TEST(Baselines, DracoAndMeshoptMeetTheSameBounds) {
 
 // How many one-bit flips of the 6 x 6 chunk each decoder takes (the payload
 // formats detect the rest; the store's chunk checksum catches them all).
-// Measured, of every flip: dpq 48 of 281, meshopt 397 of 504, draco 1183 of
+// Measured, of every flip: dpq 49 of 281 (payload format 3), meshopt 397 of 504, draco 1183 of
 // 1314, raw 2232 of 2232 (raw has no redundancy). Asserted: the finite-DP check
 // ran on decoded flips (at least 40 each), and no decoder takes more flips than
 // measured (one that stopped detecting damage fails).
@@ -234,7 +234,7 @@ void expect_flips_decoded(Codec codec, std::size_t decoded, std::size_t flips) {
     Codec codec;
     std::size_t decoded, flips;
   };
-  for (const Measured& m : {Measured{Codec::dpq, 48, 281}, Measured{Codec::meshopt, 397, 504},
+  for (const Measured& m : {Measured{Codec::dpq, 49, 281}, Measured{Codec::meshopt, 397, 504},
                             Measured{Codec::draco, 1183, 1314}, Measured{Codec::raw, 2232, 2232}}) {
     if (m.codec != codec) continue;
     EXPECT_EQ(flips, m.flips) << "payload size changed: re-measure";
@@ -293,8 +293,10 @@ TEST(Decoders, DpqNamedErrors) {
   std::vector<std::uint8_t> p = payload;
   p[0] = 9;
   EXPECT_EQ(code_of(p), ErrorCode::unsupported_version);
-  p = payload, p[0] = 1;
-  EXPECT_EQ(code_of(p), ErrorCode::unsupported_version) << "format 1 payloads are not read as format 2";
+  for (std::uint8_t old_format : {1, 2}) {
+    p = payload, p[0] = old_format;
+    EXPECT_EQ(code_of(p), ErrorCode::unsupported_version) << "format " << int(old_format) << " payloads are refused";
+  }
   p = payload, p[3] = 0x80;
   EXPECT_EQ(code_of(p), ErrorCode::corrupt) << "unknown predictor bits";
   p = payload, p.push_back(0);
@@ -304,6 +306,34 @@ TEST(Decoders, DpqNamedErrors) {
   const float nan = std::numeric_limits<float>::quiet_NaN();
   p = payload, std::memcpy(p.data() + 12, &nan, 4);
   EXPECT_EQ(code_of(p), ErrorCode::non_finite);
+}
+
+// A header's dpq parameters scale every decoded value: a payload decoded with
+// a huge position step, curvature floor or delta must be refused by name or
+// decode to finite DPs, never to Inf/NaN (the store fuzzer found a huge
+// position step; tests/fuzz/corpus_store/dpq_huge_position_step).
+TEST(Decoders, DpqHugeParametersGiveFiniteDpsOrNamedErrors) {
+  const Chunk c = sample_chunk(builtin_model("teapot").value(), 12, Codec::dpq);
+  const std::vector<std::uint8_t> payload = encode_chunk_payload(c.header, c.dps).value();
+  std::vector<DifferentialPoint> out(c.dps.size());
+  std::size_t refused = 0;
+  for (double scale : {1e3, 1e10, 1e20, 1e25, 1e30, 1e35, 1e38, 1e45, 1e100, 1e300}) {
+    for (int field = 0; field < 3; ++field) {
+      StoreHeader h = c.header;
+      if (field == 0) h.dpq.position_step *= scale;
+      if (field == 1) h.dpq.curvature_floor *= scale;
+      if (field == 2) h.delta *= scale;
+      const Status s = decode_chunk_payload(h, payload, out);
+      if (!s) {
+        ++refused;
+        EXPECT_FALSE(s.error().message.empty());
+        continue;
+      }
+      for (const DifferentialPoint& dp : out)
+        ASSERT_TRUE(is_finite(dp)) << "field " << field << " scaled by " << scale;
+    }
+  }
+  EXPECT_GT(refused, 0u) << "a position step of 1e300 model units cannot decode";
 }
 
 std::uint32_t row_stride(const std::vector<std::uint8_t>& payload) {
@@ -344,13 +374,14 @@ TEST(Decoders, DpqRefusesBadRowStride) {
     EXPECT_NE(s.error().message.find("stride"), std::string::npos) << s.error().describe();
   }
   EXPECT_EQ(with_stride(0, 1).error().code, ErrorCode::corrupt) << "a predictor without rows";
-  // A well-formed but wrong stride desynchronises the residual streams: measured, each is refused
-  // (2 and 70: a stream ends early, truncated; 11 and 13: residuals left over, corrupt).
+  // A well-formed but wrong stride desynchronises the residuals (their contexts
+  // change): measured, each is refused at the first DP whose codes turn invalid
+  // (a quarter-turn count or a rotation code out of range).
   for (std::uint32_t stride : {2u, 11u, 13u, 70u}) {
     const Status s = with_stride(stride, payload[3]);
     ASSERT_FALSE(s.ok()) << "stride " << stride;
     EXPECT_TRUE(s.error().code == ErrorCode::truncated || s.error().code == ErrorCode::corrupt) << s.error().describe();
-    EXPECT_NE(s.error().message.find("residual"), std::string::npos) << s.error().describe();
+    EXPECT_NE(s.error().message.find("dpq"), std::string::npos) << s.error().describe();
   }
 }
 

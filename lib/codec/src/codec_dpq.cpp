@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -30,7 +31,6 @@ using detail::k_max_curvature_code;
 constexpr std::size_t k_fixed_header_bytes = 4 + 4 + 4 + 12 + 24 + 2;
 constexpr std::int32_t k_max_residual = (1 << 30) - 1;
 constexpr std::size_t k_max_palette = 65535;
-constexpr double k_sqrt3 = 1.7320508075688772;
 constexpr double k_pi = 3.14159265358979323846;
 
 // The finer frame grid of DPs flagged in s_rot_fine, in units of frame_step.
@@ -202,11 +202,19 @@ Prediction predict(const Decoded& d, std::size_t i) {
 double predicted_height(const Prediction& p, double x, double y) { return 0.5 * (p.k_u * x * x + p.k_v * y * y); }
 
 // The frame predicted at tangent offset (x, y) from frame f with principal
-// curvatures k_u, k_v: f rotated with the normal its shape operator predicts there.
+// curvatures k_u, k_v: f rotated with the normal its shape operator predicts
+// there, n' = (n - a u - b v) / s with a = k_u x, b = k_v y, s = sqrt(1 + a^2 + b^2).
+// The minimal rotation n -> n' (about w = (b u - a v) / s), written out for an
+// orthonormal f: one square root and one division (the general
+// rotate_between costs a division per axis and a normalisation).
 Frame tilted_frame(const Frame& f, double k_u, double k_v, double x, double y) {
-  const dvec3 tilted = f.n - (f.u * (k_u * x) + f.v * (k_v * y));
-  const dvec3 n = normalized(tilted);
-  return {rotate_between(f.n, n, f.u), rotate_between(f.n, n, f.v), n};
+  const double a = k_u * x, b = k_v * y;
+  const double s = std::sqrt(1.0 + a * a + b * b);
+  const double g = 1.0 / (s * (s + 1.0)); // 1 / (s^2 (1 + 1/s))
+  const double inv = g * (s + 1.0);       // 1 / s
+  const dvec3 w = f.u * b - f.v * a;      // s times the rotation axis
+  return {(f.u + f.n * a) * inv + w * (g * b), (f.v + f.n * b) * inv - w * (g * a),
+          (f.n - f.u * a - f.v * b) * inv};
 }
 
 // The frame turned by quarter turns about its normal: the principal
@@ -249,8 +257,19 @@ struct RotationCode {
   std::array<std::int32_t, 3> c{0, 0, 0};
 };
 
+// One Newton step towards an orthonormal frame (n and u to unit length, u
+// off n, v = n x u): exact to second order in the frames' rounding, so
+// rounding never accumulates along a chain, with no square root or division.
+Frame renormalized(const dvec3& u, const dvec3& n) {
+  const dvec3 nn = n * (1.5 - 0.5 * glm::dot(n, n));
+  const dvec3 uo = u - nn * glm::dot(u, nn);
+  const dvec3 uu = uo * (1.5 - 0.5 * glm::dot(uo, uo));
+  return {uu, glm::cross(nn, uu), nn};
+}
+
 // Rebuilds the frame from the prediction and a rotation code. False when the
-// code is not a valid unit quaternion.
+// code is not a valid unit quaternion. The three coded components hold at
+// most 0.75 + 4 step < 1, so the rebuilt quaternion is a unit one as it is.
 bool apply_rotation(const Frame& pred, const RotationCode& code, double step, Frame& out) {
   if (code.index < 0 || code.index > 3) return false;
   std::array<double, 4> q{};
@@ -262,14 +281,13 @@ bool apply_rotation(const Frame& pred, const RotationCode& code, double step, Fr
   }
   // The largest component is at least 1/2, so the others hold at most 3/4.
   if (!(sum <= 0.75 + 4.0 * step)) return false;
-  q[code.index] = std::sqrt(std::max(0.0, 1.0 - sum));
-  const double inv = 1.0 / std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-  const double w = q[0] * inv, x = q[1] * inv, y = q[2] * inv, z = q[3] * inv;
+  q[code.index] = std::sqrt(1.0 - sum);
+  const double w = q[0], x = q[1], y = q[2], z = q[3];
   // Columns 0 and 2 of the rotation matrix: the new u and n in the predicted frame.
   const dvec3 col_u(1 - 2 * (y * y + z * z), 2 * (x * y + z * w), 2 * (x * z - y * w));
   const dvec3 col_n(2 * (x * z + y * w), 2 * (y * z - x * w), 1 - 2 * (x * x + y * y));
-  out = orthonormalized(pred.u * col_u.x + pred.v * col_u.y + pred.n * col_u.z,
-                        pred.u * col_n.x + pred.v * col_n.y + pred.n * col_n.z);
+  out = renormalized(pred.u * col_u.x + pred.v * col_u.y + pred.n * col_u.z,
+                     pred.u * col_n.x + pred.v * col_n.y + pred.n * col_n.z);
   return true;
 }
 
@@ -320,6 +338,34 @@ std::uint64_t colour_key(const DifferentialPoint& dp) {
 
 bool residual_fits(double r) { return std::fabs(r) <= double(k_max_residual); }
 
+// The position residual, in steps, of a DP at `offset` from its predecessor
+// against prediction p, and the decoded tangent step (x, y) and predicted
+// height zp it leaves the decoder.
+void position_residual(const dvec3& offset, const Prediction& p, double ps, std::array<double, 3>& r, double& x,
+                       double& y, double& zp) {
+  r[0] = std::round((glm::dot(offset, p.frame.u) - p.step_x) / ps);
+  r[1] = std::round((glm::dot(offset, p.frame.v) - p.step_y) / ps);
+  x = p.step_x + ps * r[0], y = p.step_y + ps * r[1];
+  zp = predicted_height(p, x, y);
+  r[2] = std::round((glm::dot(offset, p.frame.n) - zp) / ps);
+}
+
+// The curvature codes of every DP (input order), |k_v|'s clamped to |k_u|'s.
+struct CurvatureCodes {
+  std::vector<std::int32_t> u, v;
+};
+
+CurvatureCodes curvature_codes(std::span<const DifferentialPoint> dps, double floor) {
+  CurvatureCodes c;
+  c.u.resize(dps.size()), c.v.resize(dps.size());
+  for (std::size_t i = 0; i < dps.size(); ++i) {
+    const std::int32_t cu = curvature_code(double(dps[i].k_u), floor);
+    const std::int32_t cv = curvature_code(double(dps[i].k_v), floor);
+    c.u[i] = cu, c.v[i] = std::abs(cv) > std::abs(cu) ? (cv < 0 ? -std::abs(cu) : std::abs(cu)) : cv;
+  }
+  return c;
+}
+
 struct Residuals {
   std::array<std::vector<std::int32_t>, k_stream_count> s;
   std::vector<std::int32_t> cu, cv; // the decoded curvature codes
@@ -337,17 +383,15 @@ struct Quantizer {
                   DifferentialPoint& out, double& x, double& y) const {
     const double ps = params.position_step;
     const bool first = i == 0;
-    const dvec3 offset = to_d(t.position) - p.origin;
-    const double rx = first ? 0.0 : std::round((glm::dot(offset, p.frame.u) - p.step_x) / ps);
-    const double ry = first ? 0.0 : std::round((glm::dot(offset, p.frame.v) - p.step_y) / ps);
-    x = p.step_x + ps * rx, y = p.step_y + ps * ry;
-    const double zp = predicted_height(p, x, y);
-    const double rz = first ? 0.0 : std::round((glm::dot(offset, p.frame.n) - zp) / ps);
-    if (!residual_fits(rx) || !residual_fits(ry) || !residual_fits(rz))
+    std::array<double, 3> r{0.0, 0.0, 0.0};
+    double zp = 0.0;
+    if (first) x = p.step_x, y = p.step_y;
+    else position_residual(to_d(t.position) - p.origin, p, ps, r, x, y, zp);
+    if (!residual_fits(r[0]) || !residual_fits(r[1]) || !residual_fits(r[2]))
       return make_error(ErrorCode::out_of_range,
                         "DP " + std::to_string(id) + " is too far from its predecessor for the position step");
-    res.s[s_pos_x][i] = std::int32_t(rx), res.s[s_pos_y][i] = std::int32_t(ry), res.s[s_pos_z][i] = std::int32_t(rz);
-    const double z = zp + ps * rz;
+    res.s[s_pos_x][i] = std::int32_t(r[0]), res.s[s_pos_y][i] = std::int32_t(r[1]), res.s[s_pos_z][i] = std::int32_t(r[2]);
+    const double z = zp + ps * r[2];
     out.position = first ? t.position : glm::vec3(p.origin + p.frame.u * x + p.frame.v * y + p.frame.n * z);
     return {};
   }
@@ -401,11 +445,8 @@ struct Quantizer {
     return best;
   }
 
-  // Curvatures: codes predicted by the prediction's codes, |k_v| <= |k_u| kept.
-  void curvatures(const DifferentialPoint& t, const Prediction& p, std::size_t i, DifferentialPoint& out) const {
-    std::int32_t cu = curvature_code(double(t.k_u), params.curvature_floor);
-    std::int32_t cv = curvature_code(double(t.k_v), params.curvature_floor);
-    if (std::abs(cv) > std::abs(cu)) cv = cv < 0 ? -std::abs(cu) : std::abs(cu);
+  // Curvatures: the DP's codes (curvature_codes) against the predicted ones.
+  void curvatures(std::int32_t cu, std::int32_t cv, const Prediction& p, std::size_t i, DifferentialPoint& out) const {
     res.s[s_k_u][i] = cu - p.cu, res.s[s_k_v][i] = cv - p.cv;
     res.cu[i] = cu, res.cv[i] = cv;
     out.k_u = float(curvature_from_code(cu, params.curvature_floor));
@@ -417,8 +458,8 @@ struct Quantizer {
 // what the decoder will reconstruct.
 Status predict_and_quantize(std::span<const DifferentialPoint> dps, std::span<const std::uint32_t> order,
                             std::size_t stride, std::uint8_t predictor, const DpqParams& params,
-                            const std::vector<std::uint32_t>& palette_index, Residuals& res,
-                            std::vector<DifferentialPoint>& decoded) {
+                            const std::vector<std::uint32_t>& palette_index, const CurvatureCodes& codes,
+                            Residuals& res, std::vector<DifferentialPoint>& decoded) {
   const std::size_t n = dps.size();
   for (auto& s : res.s) s.assign(n, 0);
   res.cu.assign(n, 0), res.cv.assign(n, 0);
@@ -432,7 +473,7 @@ Status predict_and_quantize(std::span<const DifferentialPoint> dps, std::span<co
     double x = 0.0, y = 0.0;
     if (Status s = q.position(t, p, i, order[i], out, x, y); !s) return s;
     q.frame(t, p, i, x, y, out);
-    q.curvatures(t, p, i, out);
+    q.curvatures(codes.u[order[i]], codes.v[order[i]], p, i, out);
     // Colour: the palette index, against the predecessor's.
     const std::uint32_t idx = palette_index[order[i]];
     const std::uint32_t prev_idx = i == 0 ? 0 : palette_index[order[i - 1]];
@@ -455,14 +496,18 @@ int residual_context(std::span<const std::int32_t> r, std::size_t i, std::size_t
   return (i >= 1 ? level(r[i - 1]) : 0) + (i >= stride ? level(r[i - stride]) : 0);
 }
 
+// The residuals are coded DP after DP (all streams of DP 0, then of DP 1,
+// ...), each stream with its own model: the same size as stream after
+// stream, and it lets the decoder rebuild each DP as soon as its residuals
+// are in, so the entropy decoding of one DP overlaps the prediction of the last.
 void range_code(const Residuals& res, bool with_colour, std::size_t stride, std::vector<std::uint8_t>& out) {
   detail::RangeEncoder rc(out);
-  for (int s = 0; s < k_stream_count; ++s) {
-    if (s == s_colour && !with_colour) continue;
-    detail::IntModel model;
-    for (std::size_t i = 0; i < res.s[s].size(); ++i)
-      detail::encode_int(rc, model, residual_context(res.s[s], i, stride), res.s[s][i]);
-  }
+  std::array<detail::IntModel, k_stream_count> models{};
+  const int streams = with_colour ? k_stream_count : s_colour;
+  const std::size_t n = res.s[0].size();
+  for (std::size_t i = 0; i < n; ++i)
+    for (int s = 0; s < streams; ++s)
+      detail::encode_int(rc, models[s], residual_context(res.s[s], i, stride), res.s[s][i]);
   rc.finish();
 }
 
@@ -495,6 +540,96 @@ std::size_t grid_stride(std::span<const DifferentialPoint> dps) {
 // taps, dense ones the low-noise wide ones.
 constexpr std::array<std::uint8_t, 3> k_grid_predictors{0, k_step_central | k_curv_wide, k_step_wide | k_curv_wide};
 
+
+// One way to code a chunk: an order, and on a grid in sampling order its
+// row stride and predictor.
+struct Candidate {
+  DpqOrder kind = DpqOrder::input;
+  std::vector<std::uint32_t> order;
+  std::size_t stride = 0;
+  std::uint8_t predictor = 0;
+};
+
+// The candidates of an order request. With `best`, a chunk that is a grid in
+// sampling order is only tried in that order (its rows always coded smaller
+// than Morton order or a chain, on every shipped model), without its rows
+// or with each grid predictor; any other chunk in sampling, Morton and chain order.
+std::vector<Candidate> candidates_for(std::span<const DifferentialPoint> dps, DpqOrder request) {
+  const std::size_t stride = request == DpqOrder::input || request == DpqOrder::best ? grid_stride(dps) : 0;
+  std::vector<DpqOrder> orders{request};
+  if (request == DpqOrder::best)
+    orders = stride != 0 ? std::vector<DpqOrder>{DpqOrder::input}
+                         : std::vector<DpqOrder>{DpqOrder::input, DpqOrder::morton, DpqOrder::chain};
+  std::vector<Candidate> out;
+  for (DpqOrder kind : orders) {
+    const detail::PointOrder po = kind == DpqOrder::input    ? detail::PointOrder::input
+                                  : kind == DpqOrder::morton ? detail::PointOrder::morton
+                                                             : detail::PointOrder::chain;
+    const std::vector<std::uint32_t> order = detail::point_order(dps, po);
+    out.push_back({kind, order, 0, 0});
+    if (kind == DpqOrder::input && stride != 0)
+      for (std::uint8_t predictor : k_grid_predictors) out.push_back({kind, order, stride, predictor});
+  }
+  return out;
+}
+
+// The most DPs estimated_bits looks at per candidate.
+constexpr std::size_t k_estimate_samples = 2048;
+
+// About the bits the range coder spends on one residual: its Elias-gamma length.
+std::uint64_t gamma_bits(double r) {
+  const double m = std::min(std::fabs(r), double(k_max_residual));
+  return m == 0.0 ? 1 : 2 * std::uint64_t(std::bit_width(std::uint32_t(m))) + 1;
+}
+
+// A rough size of a candidate's position and curvature residuals, from at
+// most k_estimate_samples DPs spread evenly over the chunk. The true DPs
+// stand in for the decoded ones, so every sampled DP is predicted alone, with
+// no chain through the others. Frames are left out: every candidate predicts
+// them from the predecessor the same way. `ordered`, `ou`, `ov`: scratch.
+std::uint64_t estimated_bits(std::span<const DifferentialPoint> dps, const Candidate& c, const DpqParams& params,
+                             const CurvatureCodes& codes, std::vector<DifferentialPoint>& ordered,
+                             std::vector<std::int32_t>& ou, std::vector<std::int32_t>& ov) {
+  const std::size_t n = dps.size();
+  if (n == 0) return 0;
+  ordered.resize(n), ou.resize(n), ov.resize(n);
+  for (std::size_t i = 0; i < n; ++i) ordered[i] = dps[c.order[i]], ou[i] = codes.u[c.order[i]], ov[i] = codes.v[c.order[i]];
+  const Decoded d{ordered, ou, ov, c.stride, c.predictor, to_d(ordered[0].position)};
+  const std::size_t step = std::max<std::size_t>(1, n / k_estimate_samples);
+  std::uint64_t bits = 0;
+  for (std::size_t i = 1; i < n; i += step) {
+    const Prediction p = predict(d, i);
+    std::array<double, 3> r;
+    double x, y, zp;
+    position_residual(to_d(ordered[i].position) - p.origin, p, params.position_step, r, x, y, zp);
+    bits += gamma_bits(r[0]) + gamma_bits(r[1]) + gamma_bits(r[2]);
+    bits += gamma_bits(double(ou[i] - p.cu)) + gamma_bits(double(ov[i] - p.cv));
+  }
+  return bits;
+}
+
+// The payload of candidate c from its residuals.
+void write_payload(std::span<const DifferentialPoint> dps, const Candidate& c,
+                   const std::vector<DifferentialPoint>& palette, const Residuals& res, std::vector<std::uint8_t>& payload) {
+  ByteWriter w(payload);
+  w.put(k_dpq_format);
+  w.put(std::uint8_t(c.kind));
+  w.put(std::uint8_t(0)); // entropy coder: range coder
+  w.put(c.predictor);
+  w.put(std::uint32_t(dps.size()));
+  w.put(std::uint32_t(c.stride));
+  const DifferentialPoint first = dps.empty() ? DifferentialPoint{} : dps[c.order[0]];
+  for (int k = 0; k < 3; ++k) w.put(first.position[k]);
+  for (int k = 0; k < 3; ++k) w.put(first.normal[k]);
+  for (int k = 0; k < 3; ++k) w.put(first.dir_u[k]);
+  w.put(std::uint16_t(palette.size()));
+  for (const DifferentialPoint& col : palette) {
+    w.put(col.diffuse.r), w.put(col.diffuse.g), w.put(col.diffuse.b);
+    w.put(col.specular.r), w.put(col.specular.g), w.put(col.specular.b);
+  }
+  if (!dps.empty()) range_code(res, palette.size() > 1, c.stride, payload);
+}
+
 } // namespace
 
 
@@ -519,46 +654,30 @@ Status encode_dpq(std::span<const DifferentialPoint> dps, const DpqParams& param
       return make_error(ErrorCode::out_of_range, std::to_string(palette.size()) + " distinct colours in a chunk (max 65535)");
   }
 
-  std::vector<DpqOrder> orders;
-  if (options.order == DpqOrder::best) orders = {DpqOrder::input, DpqOrder::morton, DpqOrder::chain};
-  else orders = {options.order};
-
+  const CurvatureCodes codes = curvature_codes(dps, params.curvature_floor);
+  const std::vector<Candidate> candidates = candidates_for(dps, options.order);
+  std::size_t chosen = 0;
+  if (!options.exhaustive && candidates.size() > 1) {
+    std::uint64_t fewest = std::numeric_limits<std::uint64_t>::max();
+    std::vector<DifferentialPoint> ordered;
+    std::vector<std::int32_t> ou, ov;
+    for (std::size_t k = 0; k < candidates.size(); ++k) {
+      const std::uint64_t bits = estimated_bits(dps, candidates[k], params, codes, ordered, ou, ov);
+      if (bits < fewest) fewest = bits, chosen = k;
+    }
+  }
   std::vector<std::uint8_t> best;
   Residuals res;
   std::vector<DifferentialPoint> decoded;
-  for (DpqOrder ord : orders) {
-    const std::vector<std::uint32_t> order = detail::point_order(dps, ord == DpqOrder::input ? detail::PointOrder::input
-                                                                       : ord == DpqOrder::morton
-                                                                           ? detail::PointOrder::morton
-                                                                           : detail::PointOrder::chain);
-    // (row stride, predictor) pairs to try; a grid found in sampling order
-    // may still code smaller without its rows.
-    std::vector<std::pair<std::size_t, std::uint8_t>> candidates{{0, 0}};
-    if (const std::size_t stride = ord == DpqOrder::input ? grid_stride(dps) : 0; stride != 0)
-      for (std::uint8_t predictor : k_grid_predictors) candidates.emplace_back(stride, predictor);
-    for (auto [stride, predictor] : candidates) {
-      if (Status s = predict_and_quantize(dps, order, stride, predictor, params, palette_index, res, decoded); !s)
-        return s;
-      std::vector<std::uint8_t> payload;
-      ByteWriter w(payload);
-      w.put(k_dpq_format);
-      w.put(std::uint8_t(ord));
-      w.put(std::uint8_t(0)); // entropy coder: range coder
-      w.put(predictor);
-      w.put(std::uint32_t(dps.size()));
-      w.put(std::uint32_t(stride));
-      const DifferentialPoint first = dps.empty() ? DifferentialPoint{} : dps[order[0]];
-      for (int k = 0; k < 3; ++k) w.put(first.position[k]);
-      for (int k = 0; k < 3; ++k) w.put(first.normal[k]);
-      for (int k = 0; k < 3; ++k) w.put(first.dir_u[k]);
-      w.put(std::uint16_t(palette.size()));
-      for (const DifferentialPoint& c : palette) {
-        w.put(c.diffuse.r), w.put(c.diffuse.g), w.put(c.diffuse.b);
-        w.put(c.specular.r), w.put(c.specular.g), w.put(c.specular.b);
-      }
-      if (!dps.empty()) range_code(res, palette.size() > 1, stride, payload);
-      if (best.empty() || payload.size() < best.size()) best = std::move(payload);
-    }
+  for (std::size_t k = 0; k < candidates.size(); ++k) {
+    if (!options.exhaustive && k != chosen) continue;
+    const Candidate& c = candidates[k];
+    if (Status s = predict_and_quantize(dps, c.order, c.stride, c.predictor, params, palette_index, codes, res, decoded);
+        !s)
+      return s;
+    std::vector<std::uint8_t> payload;
+    write_payload(dps, c, palette, res, payload);
+    if (best.empty() || payload.size() < best.size()) best = std::move(payload);
   }
   out.insert(out.end(), best.begin(), best.end());
   return {};
@@ -625,28 +744,21 @@ Status read_dpq_payload(std::span<const std::uint8_t> payload, std::size_t expec
   return {};
 }
 
-// Entropy stage: every stream holds exactly h.count values, and they use the whole body.
-Status decode_residuals(const DpqPayload& h, Residuals& res) {
-  const bool with_colour = h.palette_count > 1;
-  detail::RangeDecoder rc(h.body);
-  for (int s = 0; s < k_stream_count; ++s) {
-    if (s == s_colour && !with_colour) {
-      res.s[s].assign(h.count, 0);
-      continue;
-    }
-    res.s[s].resize(h.count);
-    detail::IntModel model;
-    for (std::uint32_t i = 0; i < h.count; ++i) {
-      if (!detail::decode_int(rc, model, residual_context(res.s[s], i, h.stride), res.s[s][i]) || rc.overrun())
-        return make_error(rc.overrun() ? ErrorCode::truncated : ErrorCode::corrupt,
-                          "dpq residual stream " + std::to_string(s) + " ends early or is malformed at DP " +
-                              std::to_string(i));
+// Entropy stage of DP i: its residual in every stream (range_code's order).
+// False with `error` set when the body ends early or holds a malformed code.
+bool decode_residuals_of(const DpqPayload& h, detail::RangeDecoder& rc,
+                         std::array<detail::IntModel, k_stream_count>& models, Residuals& res, std::uint32_t i,
+                         Status& error) {
+  const int streams = h.palette_count > 1 ? k_stream_count : s_colour;
+  for (int s = 0; s < streams; ++s) {
+    if (!detail::decode_int(rc, models[s], residual_context(res.s[s], i, h.stride), res.s[s][i]) || rc.overrun()) {
+      error = make_error(rc.overrun() ? ErrorCode::truncated : ErrorCode::corrupt,
+                         "dpq residual stream " + std::to_string(s) + " ends early or is malformed at DP " +
+                             std::to_string(i));
+      return false;
     }
   }
-  if (rc.consumed() != h.body.size())
-    return make_error(ErrorCode::corrupt, "dpq residuals end after " + std::to_string(rc.consumed()) + " of " +
-                                              std::to_string(h.body.size()) + " bytes");
-  return {};
+  return true;
 }
 
 // Prediction stage: DP i from its prediction and residuals, straight into dp.
@@ -663,7 +775,7 @@ struct Reconstructor {
     };
     const bool first = i == 0;
     const double ps = params.position_step;
-    dp = DifferentialPoint{};
+    dp.reserved[0] = dp.reserved[1] = 0; // every other field is set below (no 72-byte clear per DP)
     const std::int32_t rx = res.s[s_pos_x][i], ry = res.s[s_pos_y][i], rz = res.s[s_pos_z][i];
     const double x = p.step_x + ps * double(rx), y = p.step_y + ps * double(ry);
     if (first) {
@@ -696,6 +808,9 @@ struct Reconstructor {
     if (!std::isfinite(dp.k_u)) return fail("curvature overflows");
     dp.lambda_u = half_width(dp.k_u, epsilon, delta);
     dp.lambda_v = half_width(dp.k_v, epsilon, delta);
+    // Frames and half-widths from parameters that overflow float (a header's
+    // delta beyond float range, a frame from a position of 1e38) end here.
+    if (!is_finite(dp)) return Status(make_error(ErrorCode::non_finite, "dpq DP " + std::to_string(i) + " is not finite"));
 
     const std::int64_t colour_next = std::int64_t(colour) + res.s[s_colour][i];
     if (colour_next < 0 || colour_next >= h.palette_count) return fail("palette index out of range");
@@ -716,13 +831,21 @@ Status decode_dpq(std::span<const std::uint8_t> payload, const DpqParams& params
   if (Status s = read_dpq_payload(payload, out.size(), h); !s) return s;
   if (h.count == 0) return {};
   Residuals res;
-  if (Status s = decode_residuals(h, res); !s) return s;
+  for (auto& stream : res.s) stream.assign(h.count, 0);
   res.cu.assign(h.count, 0), res.cv.assign(h.count, 0);
   const Decoded d{out, res.cu, res.cv, h.stride, h.predictor, to_d(h.origin)};
   const Reconstructor rebuild{h, params, epsilon, delta, res};
+  detail::RangeDecoder rc(h.body);
+  std::array<detail::IntModel, k_stream_count> models{};
   std::int32_t colour = 0;
-  for (std::uint32_t i = 0; i < h.count; ++i)
+  Status error;
+  for (std::uint32_t i = 0; i < h.count; ++i) {
+    if (!decode_residuals_of(h, rc, models, res, i, error)) return error;
     if (Status s = rebuild.dp_at(i, predict(d, i), colour, out[i]); !s) return s;
+  }
+  if (rc.consumed() != h.body.size())
+    return make_error(ErrorCode::corrupt, "dpq residuals end after " + std::to_string(rc.consumed()) + " of " +
+                                              std::to_string(h.body.size()) + " bytes");
   return {};
 }
 

@@ -35,13 +35,12 @@ struct BitModel {
   std::uint16_t fast = k_prob_one / 2, slow = k_prob_one / 2;
   std::uint32_t p() const { return (std::uint32_t(fast) + slow) >> 1; }
   void update(int bit) {
-    if (bit == 0) {
-      fast = std::uint16_t(fast + ((k_prob_one - fast) >> k_fast_shift));
-      slow = std::uint16_t(slow + ((k_prob_one - slow) >> k_slow_shift));
-    } else {
-      fast = std::uint16_t(fast - (fast >> k_fast_shift));
-      slow = std::uint16_t(slow - (slow >> k_slow_shift));
-    }
+    const std::uint16_t fast0 = std::uint16_t(fast + ((k_prob_one - fast) >> k_fast_shift));
+    const std::uint16_t slow0 = std::uint16_t(slow + ((k_prob_one - slow) >> k_slow_shift));
+    const std::uint16_t fast1 = std::uint16_t(fast - (fast >> k_fast_shift));
+    const std::uint16_t slow1 = std::uint16_t(slow - (slow >> k_slow_shift));
+    fast = bit ? fast1 : fast0;
+    slow = bit ? slow1 : slow0;
   }
 };
 
@@ -108,17 +107,14 @@ public:
     for (int i = 0; i < 5; ++i) code_ = (code_ << 8) | next_byte();
   }
 
+  // Branch-free: a decision is as likely as its probability says, so a
+  // branch on it mispredicts often; selects cost less.
   int decode(BitModel& m) {
     const std::uint32_t bound = (range_ >> k_prob_bits) * m.p();
-    int bit;
-    if (code_ < bound) {
-      range_ = bound;
-      bit = 0;
-    } else {
-      code_ -= bound;
-      range_ -= bound;
-      bit = 1;
-    }
+    const int bit = code_ >= bound ? 1 : 0;
+    const std::uint32_t take = 0u - std::uint32_t(bit);
+    code_ -= bound & take;
+    range_ = (bound & ~take) | ((range_ - bound) & take);
     m.update(bit);
     normalize();
     return bit;

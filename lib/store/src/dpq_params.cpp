@@ -24,12 +24,15 @@ double dpq_max_position_error(const DpqParams& p) { return p.position_step * k_s
 double dpq_max_frame_error_degrees(const DpqParams& p) { return p.frame_step * k_sqrt3 * 180.0 / k_pi; }
 
 
+// Limits keep every decoded value a finite float: a position residual of up
+// to 2^30 steps, and any curvature floor, stay far below FLT_MAX (3.4e38).
 Status validate_dpq_params(const DpqParams& p) {
-  if (!(p.position_step > 0.0) || !std::isfinite(p.position_step))
-    return make_error(ErrorCode::out_of_range, "dpq position step " + std::to_string(p.position_step));
+  if (!(p.position_step > 0.0 && p.position_step <= k_dpq_max_position_step))
+    return make_error(ErrorCode::out_of_range, "dpq position step " + std::to_string(p.position_step) +
+                                                   " (at most " + std::to_string(k_dpq_max_position_step) + ")");
   if (!(p.frame_step > 0.0 && p.frame_step <= 0.05))
     return make_error(ErrorCode::out_of_range, "dpq frame step " + std::to_string(p.frame_step));
-  if (!(p.curvature_floor > 1e-30) || !std::isfinite(p.curvature_floor))
+  if (!(p.curvature_floor > 1e-30 && p.curvature_floor <= k_dpq_max_curvature_floor))
     return make_error(ErrorCode::out_of_range, "dpq curvature floor " + std::to_string(p.curvature_floor));
   return {};
 }

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <string>
 #include <type_traits>
 
@@ -270,7 +271,8 @@ Result<StoreView> StoreView::parse(std::span<const std::uint8_t> bytes, std::str
   h.chunk_count = chunk_count;
   if (!std::isfinite(h.origin.x) || !std::isfinite(h.origin.y) || !std::isfinite(h.origin.z))
     return err(ErrorCode::out_of_range, "origin is not finite");
-  if (!(h.epsilon > 0.0 && h.epsilon <= 1.0) || !(h.delta > 0.0) || !std::isfinite(h.delta))
+  // delta is a half-width, stored as float in every DP.
+  if (!(h.epsilon > 0.0 && h.epsilon <= 1.0) || !(h.delta > 0.0 && h.delta <= std::numeric_limits<float>::max()))
     return err(ErrorCode::out_of_range, "epsilon or delta out of range");
   if (chunk_count > k_store_max_chunks) return err(ErrorCode::out_of_range, "chunk count " + std::to_string(chunk_count));
   if (table_offset != k_store_header_bytes || table_bytes != std::uint64_t(chunk_count) * k_store_chunk_entry_bytes)

@@ -64,13 +64,20 @@
 
 namespace dp {
 
-inline constexpr std::uint8_t k_dpq_format = 2;
+inline constexpr std::uint8_t k_dpq_format = 3;
 
 
 enum class DpqOrder : std::uint8_t { input = 0, morton = 1, chain = 2, best = 255 };
 
 struct DpqEncodeOptions {
-  DpqOrder order = DpqOrder::best; // best: try every order, keep the smallest
+  // best: sampling order with its rows for a chunk that is a grid in sampling
+  // order, else the smallest of sampling, Morton and chain order.
+  DpqOrder order = DpqOrder::best;
+  // false: the candidate (order, rows, predictor) is chosen from a size
+  // estimate over at most 2048 of its DPs, and only it is encoded; true: every
+  // candidate is encoded and the smallest kept (several times slower, a few
+  // per cent smaller: the reference that measures the estimate).
+  bool exhaustive = false;
 };
 
 // Appends one payload to out. Fails on invalid parameters, non-finite DPs, a

@@ -26,6 +26,12 @@ struct DpqErrorBounds {
 
 // Parameters meeting `bounds` for a model of the given bounding diagonal (> 0).
 DpqParams dpq_params_for(double bounding_diagonal, const DpqErrorBounds& bounds = {});
+// out_of_range unless position_step is in (0, k_dpq_max_position_step],
+// frame_step in (0, 0.05] and curvature_floor in (1e-30, k_dpq_max_curvature_floor]
+// (NaN and Inf refused): beyond those, decoded positions or curvatures would
+// overflow float.
+inline constexpr double k_dpq_max_position_step = 1e20;
+inline constexpr double k_dpq_max_curvature_floor = 1e20;
 Status validate_dpq_params(const DpqParams& params);
 
 double dpq_max_position_error(const DpqParams& params);   // model units
