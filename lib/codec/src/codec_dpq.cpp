@@ -496,18 +496,14 @@ int residual_context(std::span<const std::int32_t> r, std::size_t i, std::size_t
   return (i >= 1 ? level(r[i - 1]) : 0) + (i >= stride ? level(r[i - stride]) : 0);
 }
 
-// The residuals are coded DP after DP (all streams of DP 0, then of DP 1,
-// ...), each stream with its own model: the same size as stream after
-// stream, and it lets the decoder rebuild each DP as soon as its residuals
-// are in, so the entropy decoding of one DP overlaps the prediction of the last.
 void range_code(const Residuals& res, bool with_colour, std::size_t stride, std::vector<std::uint8_t>& out) {
   detail::RangeEncoder rc(out);
-  std::array<detail::IntModel, k_stream_count> models{};
-  const int streams = with_colour ? k_stream_count : s_colour;
-  const std::size_t n = res.s[0].size();
-  for (std::size_t i = 0; i < n; ++i)
-    for (int s = 0; s < streams; ++s)
-      detail::encode_int(rc, models[s], residual_context(res.s[s], i, stride), res.s[s][i]);
+  for (int s = 0; s < k_stream_count; ++s) {
+    if (s == s_colour && !with_colour) continue;
+    detail::IntModel model;
+    for (std::size_t i = 0; i < res.s[s].size(); ++i)
+      detail::encode_int(rc, model, residual_context(res.s[s], i, stride), res.s[s][i]);
+  }
   rc.finish();
 }
 
@@ -744,21 +740,28 @@ Status read_dpq_payload(std::span<const std::uint8_t> payload, std::size_t expec
   return {};
 }
 
-// Entropy stage of DP i: its residual in every stream (range_code's order).
-// False with `error` set when the body ends early or holds a malformed code.
-bool decode_residuals_of(const DpqPayload& h, detail::RangeDecoder& rc,
-                         std::array<detail::IntModel, k_stream_count>& models, Residuals& res, std::uint32_t i,
-                         Status& error) {
-  const int streams = h.palette_count > 1 ? k_stream_count : s_colour;
-  for (int s = 0; s < streams; ++s) {
-    if (!detail::decode_int(rc, models[s], residual_context(res.s[s], i, h.stride), res.s[s][i]) || rc.overrun()) {
-      error = make_error(rc.overrun() ? ErrorCode::truncated : ErrorCode::corrupt,
-                         "dpq residual stream " + std::to_string(s) + " ends early or is malformed at DP " +
-                             std::to_string(i));
-      return false;
+// Entropy stage: every stream holds exactly h.count values, and they use the whole body.
+Status decode_residuals(const DpqPayload& h, Residuals& res) {
+  const bool with_colour = h.palette_count > 1;
+  detail::RangeDecoder rc(h.body);
+  for (int s = 0; s < k_stream_count; ++s) {
+    if (s == s_colour && !with_colour) {
+      res.s[s].assign(h.count, 0);
+      continue;
+    }
+    res.s[s].resize(h.count);
+    detail::IntModel model;
+    for (std::uint32_t i = 0; i < h.count; ++i) {
+      if (!detail::decode_int(rc, model, residual_context(res.s[s], i, h.stride), res.s[s][i]) || rc.overrun())
+        return make_error(rc.overrun() ? ErrorCode::truncated : ErrorCode::corrupt,
+                          "dpq residual stream " + std::to_string(s) + " ends early or is malformed at DP " +
+                              std::to_string(i));
     }
   }
-  return true;
+  if (rc.consumed() != h.body.size())
+    return make_error(ErrorCode::corrupt, "dpq residuals end after " + std::to_string(rc.consumed()) + " of " +
+                                              std::to_string(h.body.size()) + " bytes");
+  return {};
 }
 
 // Prediction stage: DP i from its prediction and residuals, straight into dp.
@@ -831,21 +834,13 @@ Status decode_dpq(std::span<const std::uint8_t> payload, const DpqParams& params
   if (Status s = read_dpq_payload(payload, out.size(), h); !s) return s;
   if (h.count == 0) return {};
   Residuals res;
-  for (auto& stream : res.s) stream.assign(h.count, 0);
+  if (Status s = decode_residuals(h, res); !s) return s;
   res.cu.assign(h.count, 0), res.cv.assign(h.count, 0);
   const Decoded d{out, res.cu, res.cv, h.stride, h.predictor, to_d(h.origin)};
   const Reconstructor rebuild{h, params, epsilon, delta, res};
-  detail::RangeDecoder rc(h.body);
-  std::array<detail::IntModel, k_stream_count> models{};
   std::int32_t colour = 0;
-  Status error;
-  for (std::uint32_t i = 0; i < h.count; ++i) {
-    if (!decode_residuals_of(h, rc, models, res, i, error)) return error;
+  for (std::uint32_t i = 0; i < h.count; ++i)
     if (Status s = rebuild.dp_at(i, predict(d, i), colour, out[i]); !s) return s;
-  }
-  if (rc.consumed() != h.body.size())
-    return make_error(ErrorCode::corrupt, "dpq residuals end after " + std::to_string(rc.consumed()) + " of " +
-                                              std::to_string(h.body.size()) + " bytes");
   return {};
 }
 
