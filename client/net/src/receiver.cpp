@@ -1,6 +1,7 @@
 #include <dp/bytes.hpp>
 #include <dp/codec.hpp>
 #include <dp/net/receiver.hpp>
+#include <dp/parallel.hpp>
 
 #include <asio.hpp>
 
@@ -124,9 +125,13 @@ struct Receiver::Impl {
     }
     if (const auto* info = std::get_if<ModelInfo>(&message)) return on_model_info(*info);
     if (const auto* done = std::get_if<ViewDone>(&message)) {
-      std::lock_guard lock(mutex);
-      stats.views_done.push_back({done->sequence, stats.bytes_received, held_count, seconds()});
-      owner.queue_.notify();
+      // Recorded once the view's chunks still on the pool are decoded and queued.
+      views_waiting.push_back({done->sequence, 0, 0, 0});
+      {
+        std::lock_guard lock(mutex);
+        views_waiting.back().bytes_received = stats.bytes_received;
+      }
+      if (decoding == 0) record_views_done();
       return;
     }
     if (const auto* e = std::get_if<ErrorMessage>(&message)) {
@@ -156,7 +161,7 @@ struct Receiver::Impl {
     backoff = options.backoff_initial;
     owner.state_ = ReceiverState::streaming;
     owner.queue_.notify();
-    if (held_count == held.size()) return finish_complete();
+    if (decoded_count == held.size()) return finish_complete();
     if (latest_view) send(*latest_view);
   }
 
@@ -179,21 +184,56 @@ struct Receiver::Impl {
     if (assembly.size() < c.total_bytes) return;
     assembling.reset();
     if (checksum64(assembly) != table.checksum) return bad("payload checksum mismatch");
-    ReceivedChunk received{c.chunk, c.level, table, {}, {}};
-    if (Status s = decode_chunk_payload(model.header, table, assembly, received.dps); !s)
-      return lose(Loss::fatal, "chunk " + std::to_string(c.chunk) + ": " + s.error().describe());
-    if (options.keep_payloads) received.payload = assembly;
+    // Held from here (a reconnect does not ask for it again); decoded on the
+    // pool, then counted back on this thread, so the chunks of a fast link
+    // decode on every core while this thread keeps reading.
     held[c.chunk] = true;
-    ++held_count;
+    ++decoding;
+    decode_on_pool(ReceivedChunk{c.chunk, c.level, table, {}, {}}, std::move(assembly));
+    assembly = {};
+  }
+
+  // Runs on a pool thread; the result goes back to the network thread. The
+  // work guard keeps the network thread's loop running until it is back.
+  void decode_on_pool(ReceivedChunk received, std::vector<std::uint8_t> payload) {
+    asio::post(decode_pool, [this, header = info->header, received = std::move(received), payload = std::move(payload),
+                             guard = asio::make_work_guard(io)]() mutable {
+      Status s = decode_chunk_payload(header, received.info, payload, received.dps);
+      if (options.keep_payloads) received.payload = std::move(payload);
+      asio::post(io, [this, s = std::move(s), received = std::move(received)]() mutable {
+        on_decoded(std::move(s), std::move(received));
+      });
+    });
+  }
+
+  void on_decoded(Status s, ReceivedChunk received) {
+    --decoding;
+    if (!s) return lose(Loss::fatal, "chunk " + std::to_string(received.chunk) + ": " + s.error().describe());
+    if (owner.state_ == ReceiverState::failed) return;
+    ++decoded_count;
     {
       std::lock_guard lock(mutex);
-      stats.payload_bytes += assembly.size();
-      stats.chunks_held = held_count;
+      stats.payload_bytes += received.info.payload_bytes;
+      stats.chunks_held = decoded_count;
       stats.dps_held += received.dps.size();
       if (!stats.seconds_to_first_chunk) stats.seconds_to_first_chunk = seconds();
     }
     owner.queue_.push(std::move(received));
-    if (held_count == held.size()) finish_complete();
+    if (decoding == 0) record_views_done();
+    if (decoded_count == held.size()) finish_complete();
+  }
+
+  void record_views_done() {
+    if (views_waiting.empty()) return;
+    {
+      std::lock_guard lock(mutex);
+      for (ViewDoneRecord& v : views_waiting) {
+        v.chunks_held = decoded_count, v.seconds = seconds();
+        stats.views_done.push_back(v);
+      }
+    }
+    views_waiting.clear();
+    owner.queue_.notify();
   }
 
   void finish_complete() {
@@ -267,8 +307,10 @@ struct Receiver::Impl {
   bool writing = false, close_when_written = false, open = false, stopping = false;
   std::uint64_t generation = 0;
   std::optional<View> latest_view;
-  std::vector<bool> held;
-  std::uint32_t held_count = 0;
+  std::vector<bool> held;          // verified: decoded, or being decoded on the pool
+  std::uint32_t decoded_count = 0; // decoded and queued
+  std::uint32_t decoding = 0;      // on the pool
+  std::vector<ViewDoneRecord> views_waiting;
   std::optional<std::uint32_t> assembling;
   std::vector<std::uint8_t> assembly;
   int failed_attempts = 0;
@@ -278,6 +320,10 @@ struct Receiver::Impl {
   std::optional<ModelInfo> info;
   std::string error;
   ReceiverStats stats;
+
+  // Chunk decoding, one thread a core (DP_THREADS honoured). Declared last:
+  // destroyed (joined) before the members its jobs use.
+  asio::thread_pool decode_pool{default_thread_count()};
 };
 
 Receiver::Receiver(ReceiverOptions options) : impl_(std::make_unique<Impl>(*this, std::move(options))) {}
@@ -314,6 +360,7 @@ void Receiver::stop() {
     queue_.notify();
   });
   s.thread.join();
+  s.decode_pool.join(); // decodes still running finish; their results are dropped with the loop stopped
 }
 
 std::string Receiver::error() const {
