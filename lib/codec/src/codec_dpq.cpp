@@ -546,16 +546,14 @@ struct Candidate {
   std::uint8_t predictor = 0;
 };
 
-// The candidates of an order request. With `best`, a chunk that is a grid in
-// sampling order is only tried in that order (its rows always coded smaller
-// than Morton order or a chain, on every shipped model), without its rows
-// or with each grid predictor; any other chunk in sampling, Morton and chain order.
+// The candidates of an order request: with `best`, sampling, Morton and
+// chain order, and where sampling order is a grid, also its rows with each
+// grid predictor (a simplified patch can pass for a grid and still code
+// smaller as a chain).
 std::vector<Candidate> candidates_for(std::span<const DifferentialPoint> dps, DpqOrder request) {
   const std::size_t stride = request == DpqOrder::input || request == DpqOrder::best ? grid_stride(dps) : 0;
   std::vector<DpqOrder> orders{request};
-  if (request == DpqOrder::best)
-    orders = stride != 0 ? std::vector<DpqOrder>{DpqOrder::input}
-                         : std::vector<DpqOrder>{DpqOrder::input, DpqOrder::morton, DpqOrder::chain};
+  if (request == DpqOrder::best) orders = {DpqOrder::input, DpqOrder::morton, DpqOrder::chain};
   std::vector<Candidate> out;
   for (DpqOrder kind : orders) {
     const detail::PointOrder po = kind == DpqOrder::input    ? detail::PointOrder::input
