@@ -4,8 +4,8 @@
 //
 // It sees DPs only (never the surface they came from) and treats a chunk as a
 // set: the encoder may reorder the DPs (sampling order, with or without its
-// rows, Morton order or a nearest-neighbour chain, whichever codes smallest)
-// and the decoder returns them in the coded order.
+// rows, Morton order or a nearest-neighbour chain, whichever a size estimate
+// says codes smallest) and the decoder returns them in the coded order.
 //
 // Prediction, per DP p from its predecessor a, the previously decoded DP
 // (and the one before, b). When the chunk is a grid in sampling order the
@@ -25,7 +25,9 @@
 //    largest component, the other three quantized with step frame_step, or
 //    frame_step / 4 for the rare DP whose coarse code misses the bound: a
 //    per-DP flag).
-//    Decoded frames are re-orthonormalised.
+//    Decoded frames are re-orthonormalised by one Newton step (no square
+//    root), the tilt is written out for an orthonormal frame (one square root
+//    and one division per DP).
 //  - curvatures: a signed code, linear below curvature_floor (step
 //    floor / 64) and logarithmic above it (ratio 65/64), predicted by a's
 //    code or, per chunk, by the same 8-neighbour predictor on the codes.
@@ -42,9 +44,11 @@
 //  - curvature: |k' - k| <= max(|k|, curvature_floor) / 128
 //  - colours: exact
 //
-// Payload, little-endian (format 2; format 1 had no predictor and stride and
-// used one context model per stream):
-//   u8 format = 2, u8 order (informational), u8 entropy = 0, u8 predictor
+// Payload, little-endian (format 3; format 2 had the same layout and rounded
+// its predicted frames differently: normalisations and minimal rotations
+// with a square root or division each; format 1 had no predictor and stride
+// and used one context model per stream; both are refused as unsupported_version):
+//   u8 format = 3, u8 order (informational), u8 entropy = 0, u8 predictor
 //   (step and curvature predictor bits, 0 without a stride)
 //   u32 dp_count, u32 row stride (0: none, else 2 <= stride < dp_count)
 //   f32 position[3], normal[3], dir_u[3] of the first DP (exact)
