@@ -225,7 +225,7 @@ TEST(Baselines, DracoAndMeshoptMeetTheSameBounds) {
 
 // How many one-bit flips of the 6 x 6 chunk each decoder takes (the payload
 // formats detect the rest; the store's chunk checksum catches them all).
-// Measured, of every flip: dpq 49 of 281 (payload format 3), meshopt 397 of 504, draco 1183 of
+// Measured, of every flip: dpq 48 of 281 (payload formats 2 and 3), meshopt 397 of 504, draco 1183 of
 // 1314, raw 2232 of 2232 (raw has no redundancy). Asserted: the finite-DP check
 // ran on decoded flips (at least 40 each), and no decoder takes more flips than
 // measured (one that stopped detecting damage fails).
@@ -234,7 +234,7 @@ void expect_flips_decoded(Codec codec, std::size_t decoded, std::size_t flips) {
     Codec codec;
     std::size_t decoded, flips;
   };
-  for (const Measured& m : {Measured{Codec::dpq, 49, 281}, Measured{Codec::meshopt, 397, 504},
+  for (const Measured& m : {Measured{Codec::dpq, 48, 281}, Measured{Codec::meshopt, 397, 504},
                             Measured{Codec::draco, 1183, 1314}, Measured{Codec::raw, 2232, 2232}}) {
     if (m.codec != codec) continue;
     EXPECT_EQ(flips, m.flips) << "payload size changed: re-measure";
