@@ -9,7 +9,8 @@
 namespace dp::server {
 
 ChunkScheduler::ChunkScheduler(std::span<const ChunkInfo> chunks)
-    : chunks_(chunks), sent_(chunks.size(), false), needed_(chunks.size(), false) {}
+    : chunks_(chunks), sent_(chunks.size(), false), needed_(chunks.size(), false),
+      finest_level_(chunks.empty() ? 0 : chunks.back().level) {}
 
 void ChunkScheduler::mark_held(std::span<const std::uint32_t> chunks) {
   for (std::uint32_t c : chunks)
@@ -32,7 +33,9 @@ void ChunkScheduler::set_view(const protocol::View& view) {
     if (sent_[i]) continue;
     const ChunkInfo& c = chunks_[i];
     const glm::dvec3 lo(c.bounds_min), hi(c.bounds_max);
-    const bool needed = !box_outside_frustum(frustum, lo, hi) &&
+    // Of a hierarchy the finest level is what the view needs (the coarser
+    // levels follow on prefetch); the table is sorted by level.
+    const bool needed = c.level == finest_level_ && !box_outside_frustum(frustum, lo, hi) &&
                         !cone_faces_away(lo, hi, glm::dvec3(c.cone_axis), c.cone_cos, camera.eye);
     if (needed)
       ranked.push_back({i, true, projected_radius_pixels(camera, lo, hi, view.viewport_height)});

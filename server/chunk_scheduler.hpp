@@ -1,7 +1,9 @@
 // The order in which one session's chunks go out, from the latest View:
 // chunks the view needs first (inside the frustum, not facing away), largest
 // on screen first; then, only when the view asks to prefetch, the culled ones,
-// nearest first. A chunk is handed out at most once. No sockets here.
+// nearest first. A chunk is handed out at most once. Of a store with levels
+// of detail the view needs the finest level; the coarser ones are sent on
+// prefetch only, after everything else. No sockets here.
 #pragma once
 
 #include <dp/protocol/messages.hpp>
@@ -41,6 +43,7 @@ private:
   std::size_t cursor_ = 0;
   std::uint32_t needed_remaining_ = 0;
   std::uint32_t handed_out_ = 0, held_before_ = 0;
+  std::uint16_t finest_level_ = 0;
 };
 
 } // namespace dp::server

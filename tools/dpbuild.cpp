@@ -53,7 +53,22 @@ int main(int argc, char** argv) {
   auto* warp = app.add_option("--warp", warp_seed, "rotate and smoothly warp the model first (seed), see dp/warp.hpp");
   app.add_option("--orient", orient_arg, "normal orientation: outward (positive volume), keep (pu x pv), flip")
       ->capture_default_str()->check(CLI::IsMember({"outward", "keep", "flip"}));
-  app.add_flag("--no-simplify", no_simplify, "keep every sample (default: simplify)");
+  app.add_flag("--no-simplify", no_simplify, "keep every sample (default: simplify); implies --levels 1");
+  int levels = 0;
+  dp::HierarchyParams hierarchy;
+  app.add_option("--levels", levels,
+                 "levels of detail: 1 writes one level, one chunk per patch (format 1.2's layout); 0 (default) picks "
+                 "them: each coarser level at 4 x epsilon, 2.5 x delta and the grid / 2.5, down to a grid of 4")
+      ->capture_default_str()->check(CLI::Range(0, int(dp::k_store_max_levels)));
+  app.add_option("--node-dps", hierarchy.target_node_dps,
+                 "levels of detail: split a node while it would hold more DPs than this (nodes above 2 x are rebuilt)")
+      ->capture_default_str()->check(CLI::Range(64, 1 << 20));
+  app.add_option("--level-epsilon-factor", hierarchy.epsilon_factor,
+                 "levels of detail: epsilon grows by this from a level to the next coarser one (capped at 1)")
+      ->capture_default_str()->check(CLI::Range(1.0, 16.0));
+  app.add_option("--level-delta-factor", hierarchy.delta_factor,
+                 "levels of detail: delta grows, and the sampling grid shrinks, by this from a level to the next coarser one")
+      ->capture_default_str()->check(CLI::Range(1.25, 8.0));
   app.add_flag("!--within-patches", simplify_params.across_patches,
                "simplify each patch on its own (default: DPs may cover neighbouring patches)");
   app.add_option("--witness-density", simplify_params.witness_density,
@@ -91,9 +106,10 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "dpbuild: error: --check checks patch models; mesh and cloud inputs are not checked yet\n");
       return 2;
     }
-    dp::tools::PointBuildArgs pa{model_arg, out_path, codec.value(), {}, estimator, json, quiet};
+    dp::tools::PointBuildArgs pa{model_arg, out_path, codec.value(), {}, estimator, json, quiet, hierarchy};
     pa.sampling.epsilon = params.epsilon;
     pa.sampling.delta = params.delta;
+    pa.hierarchy.levels = no_simplify ? 1 : levels;
     return dp::tools::build_point_set_store(pa);
   }
   const auto t0 = std::chrono::steady_clock::now();
@@ -108,6 +124,10 @@ int main(int argc, char** argv) {
   options.simplify = !no_simplify;
   options.simplify_params = simplify_params;
   options.codec = codec.value();
+  options.hierarchy = levels != 1 && !no_simplify;
+  hierarchy.levels = levels;
+  hierarchy.max_node_dps = 2 * hierarchy.target_node_dps;
+  options.hierarchy_params = hierarchy;
   dp::tools::ProgressBar bar("dpbuild", !quiet, dp::tools::ProgressBar::stderr_is_terminal());
   dp::Result<dp::BuiltStore> built = dp::build_store(model.value(), options, [&bar](dp::BuildStage stage, double f) {
     bar.update(dp::build_stage_name(stage), f);
@@ -119,7 +139,12 @@ int main(int argc, char** argv) {
   const double seconds_sample = b.seconds_sample, seconds_simplify = b.seconds_simplify;
   const std::uint64_t uncovered_witnesses = b.uncovered_witnesses;
   const dp::StoreContents& contents = b.contents;
-  if (!quiet) {
+  if (!quiet && options.hierarchy) {
+    std::fprintf(stderr, "dpbuild: %zu levels built node by node in %.3f s%s; DPs per level, coarse to fine:",
+                 b.level_dps.size(), seconds_simplify, s.flipped ? ", normals flipped outward" : "");
+    for (std::uint64_t n : b.level_dps) std::fprintf(stderr, " %llu", (unsigned long long)n);
+    std::fprintf(stderr, " (finest: %zu sampled)\n", sampled_dps);
+  } else if (!quiet) {
     std::fprintf(stderr, "dpbuild: %zu DPs sampled in %.3f s (%.2f M DPs/s)%s\n", sampled_dps, seconds_sample,
                  double(sampled_dps) / seconds_sample * 1e-6, s.flipped ? ", normals flipped outward" : "");
     if (!no_simplify)
@@ -143,7 +168,9 @@ int main(int argc, char** argv) {
     dp::Result<dp::StoreView> view = dp::StoreView::parse(bytes.value(), out_path);
     if (!view) return fail(view.error());
     std::vector<dp::DifferentialPoint> decoded, chunk;
-    for (std::size_t i = 0; i < view.value().chunks().size(); ++i) {
+    // The finest level (the whole store when it has one level).
+    const dp::LevelRange finest = dp::level_range(view.value().chunks(), view.value().header().level_count - 1);
+    for (std::size_t i = finest.first; i < finest.end; ++i) {
       if (dp::Status st = dp::decode_chunk(view.value(), i, chunk); !st) return fail(st.error());
       decoded.insert(decoded.end(), chunk.begin(), chunk.end());
     }
@@ -191,7 +218,8 @@ int main(int argc, char** argv) {
         {"seconds_sample", seconds_sample},
         {"seconds_write", seconds_write},
         {"seconds_encode", b.seconds_encode},
-        {"dps_per_second_sample", double(sampled_dps) / seconds_sample},
+        {"dps_per_second_sample", seconds_sample > 0 ? double(sampled_dps) / seconds_sample : 0.0},
+        {"levels", b.level_dps.empty() ? nlohmann::json::array({s.dps.size()}) : nlohmann::json(b.level_dps)},
     };
     if (check) j["check"] = check_json;
     std::cout << j.dump() << "\n";

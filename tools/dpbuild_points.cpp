@@ -2,6 +2,7 @@
 #include "dpbuild_points.hpp"
 
 #include <dp/mesh_io.hpp>
+#include <dp/hierarchy.hpp>
 #include <dp/store_builder.hpp>
 
 #include <nlohmann/json.hpp>
@@ -60,15 +61,30 @@ int build_point_set_store(const PointBuildArgs& args) {
   if (!sampled) return fail(sampled.error());
   const SampledModel& s = sampled.value();
   const std::string name = std::filesystem::path(args.input).stem().string();
-  Result<StoreContents> contents = build_store_contents(s, name, args.codec);
+  std::vector<std::uint64_t> level_dps;
+  Result<StoreContents> contents = StoreContents{};
+  if (args.hierarchy.levels == 1) {
+    contents = build_store_contents(s, name, args.codec);
+  } else {
+    Result<Hierarchy> h = build_dp_set_hierarchy(s.dps, s.epsilon, s.delta, s.origin, args.hierarchy);
+    if (!h) return fail(h.error());
+    for (const HierarchyLevel& l : h.value().levels) {
+      std::uint64_t n = 0;
+      for (const HierarchyNode& node : l.nodes) n += node.dps.size();
+      level_dps.push_back(n);
+    }
+    contents = hierarchy_store_contents(h.value(), name, args.codec);
+  }
   if (!contents) return fail(contents.error());
+  if (level_dps.empty()) level_dps.push_back(s.dps.size());
   Result<std::vector<std::uint8_t>> bytes = serialize_store(contents.value());
   if (!bytes) return fail(bytes.error());
   if (Status st = write_file_atomic(args.output, bytes.value()); !st) return fail(st.error());
   const double seconds = seconds_since(t0);
   if (!args.quiet)
-    std::fprintf(stderr, "dpbuild: wrote %s (%zu DPs, not simplified; %zu bytes, %zu chunks) in %.3f s\n", args.output.c_str(),
-                 s.dps.size(), bytes.value().size(), contents.value().chunks.size(), seconds);
+    std::fprintf(stderr, "dpbuild: wrote %s (%zu DPs, not simplified; %zu levels; %zu bytes, %zu chunks) in %.3f s\n",
+                 args.output.c_str(), s.dps.size(), level_dps.size(), bytes.value().size(), contents.value().chunks.size(),
+                 seconds);
   if (args.json) {
     const nlohmann::json j = {{"model", name},
                               {"input", args.input},
@@ -83,6 +99,7 @@ int build_point_set_store(const PointBuildArgs& args) {
                               {"dps", s.dps.size()},
                               {"simplified", false},
                               {"chunks", contents.value().chunks.size()},
+                              {"levels", level_dps},
                               {"bytes", bytes.value().size()},
                               {"bytes_per_dp", double(bytes.value().size()) / double(s.dps.size())},
                               {"raw_bytes", s.dps.size() * k_raw_dp_bytes},

@@ -1,9 +1,11 @@
 // dpbuild for meshes and point clouds (.ply .off .stl .xyz .las): DPs at the
-// input's points with estimated curvature, stored unsimplified.
+// input's points with estimated curvature, stored unsimplified at the
+// finest level, coarser levels above it unless one level is asked for.
 #pragma once
 
 #include <dp/codec.hpp>
 #include <dp/curvature_estimate.hpp>
+#include <dp/hierarchy.hpp>
 #include <dp/point_sampling.hpp>
 
 #include <string>
@@ -16,6 +18,9 @@ struct PointBuildArgs {
   PointSamplingParams sampling;
   EstimatorParams estimator;
   bool json = false, quiet = false;
+  // Levels of detail over the DP set (hierarchy.hpp's build_dp_set_hierarchy);
+  // levels 1 writes one level of spatial chunks, as before.
+  HierarchyParams hierarchy;
 };
 
 // Reads, estimates, samples, encodes and writes; prints progress on stderr

@@ -4,19 +4,95 @@
 #include <dp/codec.hpp>
 #include <dp/compare.hpp>
 #include <dp/coverage.hpp>
+#include <dp/lod_select.hpp>
 #include <dp/model_io.hpp>
 #include <dp/parallel.hpp>
 #include <dp/sampling.hpp>
 #include <dp/store.hpp>
 
 #include <glm/geometric.hpp>
+#include <glm/trigonometric.hpp>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <optional>
 #include <iostream>
+
+namespace {
+
+// One level of the hierarchy (the whole store for a single-level one): its
+// node count, DPs, payload bytes, largest node and 95th percentile node size,
+// largest geometric error and its epsilon and delta.
+nlohmann::json level_figures(const dp::StoreView& view, std::uint32_t level) {
+  const dp::LevelRange r = dp::level_range(view.chunks(), level);
+  std::uint64_t dps = 0, bytes = 0;
+  float error = 0;
+  std::vector<std::uint32_t> sizes;
+  for (std::uint32_t i = r.first; i < r.end; ++i) {
+    const dp::ChunkInfo& c = view.chunks()[i];
+    dps += c.dp_count;
+    bytes += c.payload_bytes;
+    error = std::max(error, c.geometric_error);
+    sizes.push_back(c.dp_count);
+  }
+  std::sort(sizes.begin(), sizes.end());
+  const auto at = [&](double q) { return sizes.empty() ? 0u : sizes[std::size_t(q * double(sizes.size() - 1) + 0.5)]; };
+  const dp::ChunkInfo* first = r.end > r.first ? &view.chunks()[r.first] : nullptr;
+  return {{"level", level},          {"nodes", r.end - r.first},
+          {"dps", dps},              {"bytes", bytes},
+          {"node_dps_max", at(1.0)}, {"node_dps_p95", at(0.95)},
+          {"geometric_error", error}, {"epsilon", first ? first->epsilon : view.header().epsilon},
+          {"delta", first ? first->delta : view.header().delta}};
+}
+
+struct SelectArgs {
+  std::string view;          // a canonical view name; empty: no selection
+  double distance = 1.0;     // times the view's framing distance
+  double height_pixels = 0;  // > 0: the distance at which the model's bounding sphere is this tall
+  int width = 800, height = 600;
+  dp::SelectionParams params;
+};
+
+// The cut lod_select.hpp chooses for a canonical view of the store: what it
+// draws and what reaching it fetches, against the whole store.
+nlohmann::json selection_figures(const dp::StoreView& view, std::uint64_t file_bytes, const SelectArgs& a) {
+  const dp::StoreHeader& h = view.header();
+  dp::Camera camera;
+  if (!dp::camera_for_view(a.view, h.bounds_min, h.bounds_max, double(a.width) / a.height, camera))
+    return {{"error", "unknown view '" + a.view + "'"}};
+  const glm::dvec3 dir = glm::normalize(camera.eye - camera.target);
+  double d = a.distance * glm::length(camera.eye - camera.target);
+  if (a.height_pixels > 0) {
+    const double radius = 0.5 * glm::length(h.bounds_max - h.bounds_min);
+    d = radius / std::sin(0.5 * glm::radians(camera.fov_y_degrees) * a.height_pixels / a.height);
+  }
+  camera.eye = camera.target + d * dir;
+  dp::fit_depth_range(camera, h.bounds_min, h.bounds_max);
+  const dp::Selection s = dp::select_nodes(view.chunks(), camera, a.height, a.params);
+  std::uint64_t fetch_bytes = 0;
+  std::vector<std::uint64_t> per_level(h.level_count, 0);
+  for (std::uint32_t i : s.fetch) fetch_bytes += view.chunks()[i].payload_bytes;
+  for (std::uint32_t i : s.cut) per_level[view.chunks()[i].level] += view.chunks()[i].dp_count;
+  return {{"view", a.view},
+          {"viewport", {a.width, a.height}},
+          {"eye_distance", d},
+          {"sse_pixels", a.params.sse_pixels},
+          {"cut_nodes", s.cut.size()},
+          {"cut_dps", s.dps},
+          {"cut_bytes", s.bytes},
+          {"cut_dps_per_level", per_level},
+          {"fetch_nodes", s.fetch.size()},
+          {"fetch_bytes", fetch_bytes},
+          {"fetch_fraction_of_store", double(fetch_bytes) / double(std::max<std::uint64_t>(file_bytes, 1))},
+          {"worst_error_pixels", s.worst_error_pixels},
+          {"budget_limited", s.budget_limited}};
+}
+
+} // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"Print the figures of a .dps store; --verify checks every chunk checksum;\n"
@@ -35,6 +111,19 @@ int main(int argc, char** argv) {
   app.add_option("--orient", orient_arg, "orientation the store was built with (as dpbuild --orient)")
       ->capture_default_str()->check(CLI::IsMember({"outward", "keep", "flip"}));
   app.add_option("--compare", other_path, "a store of the same DPs (another codec) to measure against FILE");
+  SelectArgs select;
+  app.add_option("--select", select.view,
+                 "VIEW (front, three-quarter, ...): the levels-of-detail cut for that view: its DPs and bytes, and the "
+                 "bytes fetched to reach it");
+  app.add_option("--select-distance", select.distance, "--select: the eye at this many times the view's distance")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--select-height-px", select.height_pixels,
+                 "--select: the eye where the model's bounding sphere is this many pixels tall (overrides the distance)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--select-width", select.width, "--select: viewport width")->capture_default_str()->check(CLI::Range(1, 65536));
+  app.add_option("--select-height", select.height, "--select: viewport height")->capture_default_str()->check(CLI::Range(1, 65536));
+  app.add_option("--sse", select.params.sse_pixels, "--select: screen-space error threshold, pixels")
+      ->capture_default_str()->check(CLI::PositiveNumber);
   CLI11_PARSE(app, argc, argv);
 
   dp::Result<dp::Store> store = dp::Store::open(path);
@@ -55,7 +144,8 @@ int main(int argc, char** argv) {
   std::vector<dp::Status> decoded(chunk_count);
   dp::parallel_for(chunk_count, dp::default_thread_count(),
                    [&](std::size_t i) { decoded[i] = dp::decode_chunk(view, i, chunks[i]); });
-  std::vector<dp::DifferentialPoint> all;
+  // Every level's DPs (for the holes check, level by level).
+  std::vector<std::vector<dp::DifferentialPoint>> level_dps(h.level_count);
   for (std::size_t i = 0; i < chunk_count; ++i) {
     if (!decoded[i]) {
       ++bad_chunks;
@@ -63,11 +153,14 @@ int main(int argc, char** argv) {
       continue;
     }
     for (const dp::DifferentialPoint& dp : chunks[i]) nonfinite += dp::is_finite(dp) ? 0 : 1;
-    if (!holes_model.empty()) all.insert(all.end(), chunks[i].begin(), chunks[i].end());
+    if (!holes_model.empty())
+      level_dps[view.chunks()[i].level].insert(level_dps[view.chunks()[i].level].end(), chunks[i].begin(), chunks[i].end());
     std::vector<dp::DifferentialPoint>().swap(chunks[i]); // a copy at most one chunk at a time
   }
 
+  // holes: of the finest level (the whole store for one level); level_holes: of each.
   std::optional<dp::HolesReport> holes;
+  std::vector<dp::HolesReport> level_holes;
   if (!holes_model.empty()) {
     dp::Result<dp::Model> model = dp::load_model(holes_model);
     if (!model) {
@@ -86,14 +179,21 @@ int main(int argc, char** argv) {
       }
       flip = sampled.value().flipped;
     }
-    dp::Result<dp::HolesReport> r =
-        dp::count_holes(dp::relative_to(model.value(), h.origin), holes_grid, flip, all,
-                        dp::default_coverage_tolerance(dp::control_bounds(model.value()).diagonal(), h.epsilon));
-    if (!r) {
-      std::fprintf(stderr, "dpinfo: error: %s\n", r.error().describe().c_str());
-      return 1;
+    const dp::Model relative = dp::relative_to(model.value(), h.origin);
+    for (std::uint32_t l = 0; l < h.level_count; ++l) {
+      const dp::LevelRange lr = dp::level_range(view.chunks(), l);
+      const double epsilon = lr.end > lr.first ? view.chunks()[lr.first].epsilon : h.epsilon;
+      dp::Result<dp::HolesReport> r = dp::count_holes(
+          relative, holes_grid, flip, level_dps[l],
+          dp::default_coverage_tolerance(dp::control_bounds(model.value()).diagonal(), epsilon));
+      if (!r) {
+        std::fprintf(stderr, "dpinfo: error: %s\n", r.error().describe().c_str());
+        return 1;
+      }
+      level_holes.push_back(r.value());
+      std::vector<dp::DifferentialPoint>().swap(level_dps[l]);
     }
-    holes = r.value();
+    holes = level_holes.back();
   }
 
   if (!other_path.empty()) {
@@ -180,6 +280,13 @@ int main(int argc, char** argv) {
         {"bad_chunks", bad_chunks},
         {"verified", verify && bad_chunks == 0},
     };
+    j["level_count"] = h.level_count;
+    j["levels"] = nlohmann::json::array();
+    for (std::uint32_t l = 0; l < h.level_count; ++l) {
+      j["levels"].push_back(level_figures(view, l));
+      if (holes) j["levels"].back()["holes_fraction"] = level_holes[l].fraction();
+    }
+    if (!select.view.empty()) j["selection"] = selection_figures(view, store.value().file_bytes(), select);
     if (holes) {
       j["holes_fraction"] = holes->fraction();
       j["holes_samples"] = holes->samples;
@@ -199,9 +306,20 @@ int main(int argc, char** argv) {
                 (unsigned long long)store.value().file_bytes(), bytes_per_dp, (unsigned long long)raw_bytes,
                 raw_bytes ? 100.0 * double(store.value().file_bytes()) / double(raw_bytes) : 0.0);
     std::printf("  non-finite DPs: %llu, damaged chunks: %zu\n", (unsigned long long)nonfinite, bad_chunks);
+    for (std::uint32_t l = 0; h.level_count > 1 && l < h.level_count; ++l) {
+      const nlohmann::json f = level_figures(view, l);
+      std::printf("  level %u: %llu nodes, %llu DPs, %llu bytes, geometric error %.3g (epsilon %g, delta %g)", l,
+                  f["nodes"].get<unsigned long long>(), f["dps"].get<unsigned long long>(),
+                  f["bytes"].get<unsigned long long>(), f["geometric_error"].get<double>(), f["epsilon"].get<double>(),
+                  f["delta"].get<double>());
+      if (holes) std::printf(", holes fraction %.3g", level_holes[l].fraction());
+      std::printf("\n");
+    }
+    if (!select.view.empty()) std::printf("  selection: %s\n", selection_figures(view, store.value().file_bytes(), select).dump().c_str());
     if (holes)
-      std::printf("  holes: %llu of %llu surface samples uncovered (fraction %.3g, %d x %d per patch)\n",
-                  (unsigned long long)holes->uncovered, (unsigned long long)holes->samples, holes->fraction(),
+      std::printf("  holes%s: %llu of %llu surface samples uncovered (fraction %.3g, %d x %d per patch)\n",
+                  h.level_count > 1 ? " (finest level)" : "", (unsigned long long)holes->uncovered,
+                  (unsigned long long)holes->samples, holes->fraction(),
                   holes_grid, holes_grid);
   }
   if (bad_chunks > 0 || (verify && nonfinite > 0)) return 2;

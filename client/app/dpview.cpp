@@ -209,7 +209,9 @@ public:
     const std::size_t n = o_.chunks_per_frame > 0 ? std::min<std::size_t>(pending_.size(), o_.chunks_per_frame)
                                                   : pending_.size();
     for (std::size_t i = 0; i < n; ++i) {
-      check(renderer.add_chunk(pending_[i].info.chunk_id, pending_[i].info, pending_[i].dps));
+      // Of a hierarchy the finest level is drawn; coarser nodes are held only.
+      if (pending_[i].info.level + 1u == info_->header.level_count)
+        check(renderer.add_chunk(pending_[i].info.chunk_id, pending_[i].info, pending_[i].dps));
       bytes_held_ += pending_[i].info.payload_bytes;
     }
     pending_.erase(pending_.begin(), pending_.begin() + std::ptrdiff_t(n));
@@ -235,7 +237,8 @@ public:
     const double now = std::chrono::duration<double>(Clock::now() - t_connect_).count();
     frames_.push_back({now, stats_.bytes_received, bytes_held_, renderer.chunk_count(), renderer.dp_count()});
     if (!seconds_to_first_frame_ && renderer.dp_count() > 0) seconds_to_first_frame_ = now;
-    const bool complete = renderer.chunk_count() == info_->chunks.size();
+    const LevelRange finest = level_range(info_->chunks, info_->header.level_count - 1);
+    const bool complete = renderer.chunk_count() == finest.end - finest.first;
     if (complete && !seconds_to_complete_) seconds_to_complete_ = now;
     if (!complete && pending_.empty() && receiver_->state() == net::ReceiverState::failed && !failure_reported_) {
       std::fprintf(stderr, "dpview: error: connection to %s lost: %s; holding %zu of %zu chunks%s\n",
@@ -402,7 +405,9 @@ void add_store_chunks(const Scene& scene, Renderer& renderer) {
   if (!scene.store) return;
   std::vector<DifferentialPoint> dps;
   const StoreView& view = scene.store->view();
-  for (std::size_t i = 0; i < view.chunks().size(); ++i) {
+  // Of a hierarchy, the finest level.
+  const LevelRange finest = level_range(view.chunks(), view.header().level_count - 1);
+  for (std::size_t i = finest.first; i < finest.end; ++i) {
     check(dp::decode_chunk(view, i, dps));
     check(renderer.add_chunk(view.chunks()[i].chunk_id, view.chunks()[i], dps));
   }

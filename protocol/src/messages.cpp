@@ -12,7 +12,7 @@
 namespace dp::protocol {
 namespace {
 
-constexpr std::size_t k_chunk_entry_wire_bytes = 4 + 4 + 4 + 6 * 4 + 4 * 4 + 8 + 8;
+constexpr std::size_t k_chunk_entry_wire_bytes = 4 + 4 + 4 + 6 * 4 + 4 * 4 + 8 + 8 + 2 + 2 + 4 + 4 + 4 + 8 + 8;
 
 // Writes a payload; strings longer than their limit are cut (encoders never
 // produce what decoders refuse).
@@ -163,6 +163,7 @@ void encode_payload(const ModelInfo& m, PayloadWriter& w) {
   w.put(h.dpq.position_step);
   w.put(h.dpq.frame_step);
   w.put(h.dpq.curvature_floor);
+  w.put(h.level_count);
   w.put(std::uint32_t(m.chunks.size()));
   for (const ChunkInfo& c : m.chunks)
     for_each_chunk_field(
@@ -266,6 +267,9 @@ Result<Message> decode_model_info(PayloadReader& r) {
   r.get_finite(h.dpq.position_step, "dpq_position_step");
   r.get_finite(h.dpq.frame_step, "dpq_frame_step");
   r.get_finite(h.dpq.curvature_floor, "dpq_curvature_floor");
+  r.get(h.level_count, "level_count");
+  r.check(h.level_count >= 1 && h.level_count <= k_store_max_levels, "level_count", "is outside 1.." +
+                                                                        std::to_string(k_store_max_levels));
   if (!r.failed())
     r.check(h.codec == Codec::dpq ? validate_dpq_params(h.dpq).ok() : h.dpq == DpqParams{}, "dpq",
             h.codec == Codec::dpq ? "parameters are out of range" : "parameters must be zero for this codec");
@@ -287,8 +291,13 @@ Result<Message> decode_model_info(PayloadReader& r) {
     r.check(c.dp_count == 0 || glm::all(glm::lessThanEqual(c.bounds_min, c.bounds_max)), "bounds",
             "min exceeds max");
     r.check(c.cone_cos >= -1.0f && c.cone_cos <= 1.0f, "cone_cos", "is outside [-1, 1]");
+    // 0 and 0: the header's (ChunkInfo's convention).
+    r.check((c.epsilon == 0.0 && c.delta == 0.0) || (c.epsilon > 0.0 && c.epsilon <= 1.0 && c.delta > 0.0), "epsilon",
+            "or delta of a chunk out of range");
     dp_total += c.dp_count;
   }
+  if (!r.failed())
+    if (Status s = check_hierarchy(m.chunks, h.level_count); !s) r.fail(ErrorCode::corrupt, "chunks", s.error().message);
   h.chunk_count = n;
   if (!r.failed() && dp_total != h.dp_count)
     r.fail(ErrorCode::corrupt, "dp_count", std::to_string(h.dp_count) + " disagrees with the chunks' " +

@@ -10,6 +10,7 @@
 #include <dp/model_io.hpp>
 #include <dp/protocol/messages.hpp>
 #include <dp/sampling.hpp>
+#include <dp/hierarchy.hpp>
 #include <dp/store_builder.hpp>
 
 #include <cstdio>
@@ -123,6 +124,34 @@ void store_seeds(const std::filesystem::path& dir) {
         write_seed(dir, name + (reseal ? "_reseal" : ""), seed);
       }
     }
+  // Hierarchies (format 1.3): a small patch model's levels and a patch-free
+  // DP set's, so mutations reach the node table's rules; and a 1.2 store.
+  dp::HierarchyParams params;
+  params.target_node_dps = 16;
+  params.max_node_dps = 32;
+  params.levels = 3;
+  params.min_sampling_grid = 2;
+  params.check_grid_multiple = 1;
+  dp::SamplingParams sp;
+  sp.grid = 8;
+  const dp::Hierarchy patches =
+      checked(dp::build_patch_hierarchy(dp::builtin_model("sphere8").value(), sp, {}, params), "sphere8 hierarchy");
+  const dp::SampledModel cloud = sampled("sphere8", 4);
+  const dp::Hierarchy points = checked(
+      dp::build_dp_set_hierarchy(cloud.dps, cloud.epsilon, cloud.delta, cloud.origin, params), "dp set hierarchy");
+  for (const auto& [name, h] : {std::pair{"sphere8_levels", &patches}, std::pair{"dp_set_levels", &points}})
+    for (dp::Codec codec : {dp::Codec::raw, dp::Codec::dpq}) {
+      const Bytes file = checked(dp::serialize_store(checked(dp::hierarchy_store_contents(*h, "h", codec), name)), name);
+      Bytes seed = {1};
+      seed.insert(seed.end(), file.begin(), file.end());
+      write_seed(dir, std::string(name) + "_" + dp::codec_name(codec) + "_reseal", seed);
+    }
+  dp::StoreContents old = checked(dp::build_store_contents(sampled("sphere8", 2), "sphere8", dp::Codec::dpq), "1.2");
+  old.header.version_minor = 2;
+  const Bytes file = checked(dp::serialize_store(old), "1.2");
+  Bytes seed = {1};
+  seed.insert(seed.end(), file.begin(), file.end());
+  write_seed(dir, "sphere8_dpq_format12_reseal", seed);
 }
 
 // fuzz_session's framed mode: type, 16-bit length, payload (the frame around

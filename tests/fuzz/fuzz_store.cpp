@@ -7,8 +7,11 @@
 // Random bytes almost never carry valid checksums, so when bit 0 of the first
 // byte is set the target reseals the rest first: payload checksums for every
 // table entry whose range lies inside the input, then the table's and the
-// header's, at the offsets of store.hpp's format 1.1, so mutations reach the
-// table checks and the decoders. Draco payloads are verified, not decoded:
+// header's, at the offsets of store.hpp's formats 1.1 to 1.3 (the entry size
+// as the header states it, 96 or 112), so mutations reach the table checks,
+// the hierarchy's rules and the decoders. An accepted hierarchy is walked
+// from its roots: every node is reached exactly once, on its level, and the
+// levels' ranges hold every node. Draco payloads are verified, not decoded:
 // that decoder is third-party code (as in fuzz_chunk_decoder).
 #include <dp/bytes.hpp>
 #include <dp/codec.hpp>
@@ -20,7 +23,7 @@
 
 namespace {
 
-constexpr std::size_t k_chunk_count_at = 20, k_table_checksum_at = 120, k_header_checksum_at = 248;
+constexpr std::size_t k_chunk_count_at = 20, k_entry_size_at = 36, k_table_checksum_at = 120, k_header_checksum_at = 248;
 constexpr std::size_t k_entry_offset_at = 56, k_entry_bytes_at = 64, k_entry_checksum_at = 72;
 
 std::uint64_t load64(const std::vector<std::uint8_t>& b, std::size_t at) {
@@ -33,19 +36,51 @@ void store64(std::vector<std::uint8_t>& b, std::size_t at, std::uint64_t v) { st
 
 void reseal(std::vector<std::uint8_t>& b) {
   if (b.size() < dp::k_store_header_bytes) return;
-  std::uint32_t count = 0;
+  std::uint32_t count = 0, stride = 0;
   std::memcpy(&count, b.data() + k_chunk_count_at, 4);
+  std::memcpy(&stride, b.data() + k_entry_size_at, 4);
+  if (stride != dp::k_store_chunk_entry_bytes_1_2) stride = dp::k_store_chunk_entry_bytes;
   const std::size_t table = dp::k_store_header_bytes;
-  const std::size_t entries = std::min<std::size_t>(count, (b.size() - table) / dp::k_store_chunk_entry_bytes);
+  const std::size_t entries = std::min<std::size_t>(count, (b.size() - table) / stride);
   for (std::size_t i = 0; i < entries; ++i) {
-    const std::size_t e = table + i * dp::k_store_chunk_entry_bytes;
+    const std::size_t e = table + i * stride;
     const std::uint64_t offset = load64(b, e + k_entry_offset_at), bytes = load64(b, e + k_entry_bytes_at);
     if (offset <= b.size() && bytes <= b.size() - offset)
       store64(b, e + k_entry_checksum_at, dp::checksum64(std::span(b).subspan(offset, bytes)));
   }
   store64(b, k_table_checksum_at,
-          dp::checksum64(std::span(b).subspan(table, entries * dp::k_store_chunk_entry_bytes)));
+          dp::checksum64(std::span(b).subspan(table, entries * stride)));
   store64(b, k_header_checksum_at, dp::checksum64(std::span(b).subspan(0, k_header_checksum_at)));
+}
+
+// Walks the accepted hierarchy from its roots; aborts on a node reached
+// twice, never, or on the wrong level, or a level range that misses a node.
+void walk(const dp::StoreView& v) {
+  const auto chunks = v.chunks();
+  std::vector<std::uint8_t> seen(chunks.size(), 0);
+  std::vector<std::uint32_t> stack;
+  const dp::LevelRange roots = dp::level_range(chunks, 0);
+  for (std::uint32_t i = roots.first; i < roots.end; ++i) stack.push_back(i);
+  while (!stack.empty()) {
+    const std::uint32_t i = stack.back();
+    stack.pop_back();
+    if (i >= chunks.size() || seen[i]++) std::abort();
+    for (std::uint32_t k = 0; k < chunks[i].child_count; ++k) {
+      const std::uint32_t c = chunks[i].first_child + k;
+      if (c >= chunks.size() || chunks[c].level != chunks[i].level + 1 || chunks[c].parent != i) std::abort();
+      stack.push_back(c);
+    }
+  }
+  std::size_t in_levels = 0;
+  for (std::uint32_t l = 0; l < v.header().level_count; ++l) {
+    const dp::LevelRange r = dp::level_range(chunks, l);
+    for (std::uint32_t i = r.first; i < r.end; ++i)
+      if (chunks[i].level != l) std::abort();
+    in_levels += r.end - r.first;
+  }
+  for (std::uint8_t s : seen)
+    if (s != 1) std::abort();
+  if (in_levels != chunks.size()) std::abort();
 }
 
 } // namespace
@@ -60,6 +95,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     return 0;
   }
   const dp::StoreView& v = view.value();
+  walk(v);
   std::vector<dp::DifferentialPoint> dps;
   for (std::size_t i = 0; i < v.chunks().size(); ++i) {
     if (v.header().codec == dp::Codec::draco) {

@@ -163,7 +163,7 @@ TEST(Store, OriginRoundTripsAndMustBeFinite) {
   const std::vector<std::uint8_t> bytes = serialize_store(contents).value();
   const StoreView view = StoreView::parse(bytes, "mem").value();
   EXPECT_EQ(view.header().origin, contents.header.origin);
-  EXPECT_EQ(view.header().version_minor, 2);
+  EXPECT_EQ(view.header().version_minor, k_store_version_minor);
 
   std::vector<std::uint8_t> nan_origin = bytes;
   const double nan = std::nan("");
@@ -192,8 +192,10 @@ TEST(Store, Format11ReadsAsOriginZero) {
   EXPECT_EQ(view.header().version_minor, 1);
   EXPECT_EQ(view.header().origin, glm::dvec3(0.0));
   EXPECT_EQ(decode_all(view).size(), b.sampled.dps.size());
-  // With origin 0 the two layouts differ only in the minor version and the header checksum.
-  std::vector<std::uint8_t> v11 = bytes, v12 = b.bytes;
+  // With origin 0 the 1.1 and 1.2 layouts differ only in the minor version and the header checksum.
+  StoreContents c12 = build_store_contents(b.sampled, "sphere8", Codec::raw).value();
+  c12.header.version_minor = 2;
+  std::vector<std::uint8_t> v11 = bytes, v12 = serialize_store(c12).value();
   for (std::vector<std::uint8_t>* f : {&v11, &v12}) {
     std::fill(f->begin() + 10, f->begin() + 12, 0);
     std::fill(f->begin() + k_store_header_bytes - 8, f->begin() + k_store_header_bytes, 0);

@@ -32,7 +32,45 @@ const char* build_stage_name(BuildStage stage) {
   return "?";
 }
 
+namespace {
+
+Result<BuiltStore> build_hierarchy_store(const Model& model, const BuildOptions& options,
+                                         const BuildProgressFn& progress) {
+  BuiltStore out;
+  Clock::time_point t = Clock::now();
+  Result<Hierarchy> h = build_patch_hierarchy(model, options.sampling, options.simplify_params,
+                                              options.hierarchy_params, stage_progress(progress, BuildStage::simplify));
+  if (!h) return h.error();
+  end_stage(progress, BuildStage::simplify);
+  out.seconds_simplify = seconds_since(t);
+  const HierarchyLevel& finest = h.value().levels.back();
+  out.sampled_dps = finest.sampled_dps;
+  for (const HierarchyLevel& l : h.value().levels) {
+    std::uint64_t n = 0;
+    for (const HierarchyNode& node : l.nodes) n += node.dps.size();
+    out.level_dps.push_back(n);
+  }
+  for (const HierarchyNode& node : finest.nodes) out.stored.dps.insert(out.stored.dps.end(), node.dps.begin(), node.dps.end());
+  out.stored.patch_first = {0, std::uint32_t(out.stored.dps.size())};
+  out.stored.epsilon = finest.epsilon;
+  out.stored.delta = finest.delta;
+  out.stored.grid = finest.grid;
+  out.stored.flipped = h.value().flipped;
+  out.stored.origin = h.value().origin;
+  t = Clock::now();
+  Result<StoreContents> contents = hierarchy_store_contents(h.value(), model.name, options.codec, options.dpq_bounds,
+                                                            stage_progress(progress, BuildStage::encode));
+  if (!contents) return contents.error();
+  end_stage(progress, BuildStage::encode);
+  out.contents = std::move(contents).value();
+  out.seconds_encode = seconds_since(t);
+  return out;
+}
+
+} // namespace
+
 Result<BuiltStore> build_store(const Model& model, const BuildOptions& options, const BuildProgressFn& progress) {
+  if (options.hierarchy && options.simplify) return build_hierarchy_store(model, options, progress);
   BuiltStore out;
   Clock::time_point t = Clock::now();
   Result<SampledModel> sampled = sample_model(model, options.sampling, stage_progress(progress, BuildStage::sample));

@@ -10,24 +10,31 @@
 
 namespace dp {
 
+Result<std::vector<std::uint8_t>> encode_chunk_dps(const StoreHeader& h, std::span<const DifferentialPoint> dps,
+                                                   ChunkInfo& info) {
+  StoreHeader node = h;
+  if (info.epsilon > 0.0) node.epsilon = info.epsilon;
+  if (info.delta > 0.0) node.delta = info.delta;
+  Result<std::vector<std::uint8_t>> payload = encode_chunk_payload(node, dps);
+  if (!payload) return payload.error();
+  std::vector<DifferentialPoint> decoded(dps.size());
+  if (Status s = decode_chunk_payload(node, payload.value(), decoded); !s)
+    return make_error(s.error().code, "round trip: " + s.error().message);
+  describe_chunk(decoded, info);
+  return payload;
+}
+
 namespace {
 
-// Encodes patch p's DPs as chunk p against header h and describes (info) the
-// DPs a reader will decode from it, which a lossy codec moves a little:
-// readers cull and validate with those bounds and that normal cone. Reads
-// only its arguments, so chunks may be encoded concurrently.
+// Encodes patch p's DPs as chunk p against header h (encode_chunk_dps).
 Result<std::vector<std::uint8_t>> encode_patch_chunk(const StoreHeader& h, const SampledModel& sampled, std::uint32_t p,
                                                      ChunkInfo& info) {
   const std::span<const DifferentialPoint> dps(sampled.dps.data() + sampled.patch_first[p],
                                                sampled.patch_first[p + 1] - sampled.patch_first[p]);
   info.chunk_id = p;
   info.patch_id = p;
-  Result<std::vector<std::uint8_t>> payload = encode_chunk_payload(h, dps);
+  Result<std::vector<std::uint8_t>> payload = encode_chunk_dps(h, dps, info);
   if (!payload) return make_error(payload.error().code, "patch " + std::to_string(p) + ": " + payload.error().message);
-  std::vector<DifferentialPoint> decoded(dps.size());
-  if (Status s = decode_chunk_payload(h, payload.value(), decoded); !s)
-    return make_error(s.error().code, "patch " + std::to_string(p) + ": round trip: " + s.error().message);
-  describe_chunk(decoded, info);
   return payload;
 }
 

@@ -42,6 +42,13 @@ Status decode_chunk_payload(const StoreHeader& header, const ChunkInfo& info, st
                             std::vector<DifferentialPoint>& out) {
   if (Status s = check_payload_holds(header.codec, info.dp_count, payload.size()); !s) return s;
   out.resize(info.dp_count);
+  if (info.epsilon > 0.0 && info.delta > 0.0 && (info.epsilon != header.epsilon || info.delta != header.delta)) {
+    // A node of a coarser level: its DPs' widths come from its own epsilon and delta.
+    StoreHeader node = header;
+    node.epsilon = info.epsilon;
+    node.delta = info.delta;
+    return decode_chunk_payload(node, payload, out);
+  }
   return decode_chunk_payload(header, payload, out);
 }
 

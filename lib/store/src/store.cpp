@@ -3,6 +3,7 @@
 
 #include <glm/geometric.hpp>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -105,11 +106,18 @@ Result<std::vector<std::uint8_t>> serialize_store(const StoreContents& contents)
   for (const ChunkInfo& c : contents.chunks) dp_count += c.dp_count;
 
   const std::uint64_t table_offset = k_store_header_bytes;
-  const std::uint64_t table_bytes = contents.chunks.size() * k_store_chunk_entry_bytes;
+  const std::size_t entry_bytes = store_chunk_entry_bytes(h.version_minor);
+  const std::uint64_t table_bytes = contents.chunks.size() * entry_bytes;
   std::vector<std::uint8_t> table;
   table.reserve(table_bytes);
   ByteWriter tw(table);
   std::uint64_t offset = table_offset + table_bytes;
+  const bool hierarchy = h.version_minor >= 3;
+  if (hierarchy) {
+    if (Status s = check_hierarchy(contents.chunks, h.level_count); !s) return s.error();
+  } else if (h.level_count != 1 || !check_hierarchy(contents.chunks, 1).ok()) {
+    return make_error(ErrorCode::invalid_argument, "format 1." + std::to_string(h.version_minor) + " has no hierarchy");
+  }
   for (std::size_t i = 0; i < contents.chunks.size(); ++i) {
     const std::vector<std::uint8_t>& payload = contents.payloads[i];
     ChunkInfo c = contents.chunks[i];
@@ -117,8 +125,15 @@ Result<std::vector<std::uint8_t>> serialize_store(const StoreContents& contents)
     c.payload_offset = offset;
     c.payload_bytes = payload.size();
     c.checksum = checksum64(payload);
+    if (c.epsilon == 0.0) c.epsilon = h.epsilon;
+    if (c.delta == 0.0) c.delta = h.delta;
+    if (hierarchy && (!(c.epsilon > 0.0 && c.epsilon <= 1.0) || !(c.delta > 0.0) || !std::isfinite(c.delta)))
+      return make_error(ErrorCode::invalid_argument, "chunk " + std::to_string(i) + ": epsilon or delta out of range");
+    const std::size_t entry_start = table.size();
     for_each_chunk_field([&](const char*, bool, const auto& field) { put_field(tw, field); }, c);
-    tw.put_zeros(16);
+    table.resize(entry_start + entry_bytes);
+    if (!hierarchy) // older minors: reserved zeros after the common fields
+      std::fill(table.begin() + std::ptrdiff_t(entry_start + k_store_chunk_common_bytes), table.end(), 0);
     offset += payload.size();
   }
 
@@ -133,7 +148,7 @@ Result<std::vector<std::uint8_t>> serialize_store(const StoreContents& contents)
   w.put(std::uint32_t(contents.chunks.size()));
   w.put(dp_count);
   w.put(h.patch_count);
-  w.put(std::uint32_t(k_store_chunk_entry_bytes));
+  w.put(std::uint32_t(entry_bytes));
   w.put(h.epsilon);
   w.put(h.delta);
   for (int k = 0; k < 3; ++k) w.put(h.bounds_min[k]);
@@ -164,6 +179,7 @@ Result<std::vector<std::uint8_t>> serialize_store(const StoreContents& contents)
   if (h.version_minor < 2 && h.origin != glm::dvec3(0.0))
     return make_error(ErrorCode::invalid_argument, "format 1." + std::to_string(h.version_minor) + " has no origin");
   for (int k = 0; k < 3; ++k) w.put(h.origin[k]);
+  if (hierarchy) w.put(h.level_count);
   w.put_zeros(k_header_checksum_offset - w.size()); // reserved
   w.put(checksum64(std::span(file.data(), k_header_checksum_offset)));
   w.put_bytes(table);
@@ -257,8 +273,9 @@ Result<StoreView> StoreView::parse(std::span<const std::uint8_t> bytes, std::str
   r.get(h.dpq.curvature_floor);
   if (h.version_minor >= 2)
     for (int k = 0; k < 3; ++k) r.get(h.origin[k]);
+  if (h.version_minor >= 3) r.get(h.level_count);
   if (r.failed()) return err(ErrorCode::corrupt, "header fields overrun the header");
-  if (header_bytes != k_store_header_bytes || entry_bytes != k_store_chunk_entry_bytes)
+  if (header_bytes != k_store_header_bytes || entry_bytes != store_chunk_entry_bytes(h.version_minor))
     return err(ErrorCode::corrupt, "unexpected header or chunk entry size");
   if (codec > std::uint32_t(Codec::meshopt)) return err(ErrorCode::unknown_codec, "codec id " + std::to_string(codec));
   h.codec = Codec(codec);
@@ -273,7 +290,7 @@ Result<StoreView> StoreView::parse(std::span<const std::uint8_t> bytes, std::str
   if (!(h.epsilon > 0.0 && h.epsilon <= 1.0) || !(h.delta > 0.0) || !std::isfinite(h.delta))
     return err(ErrorCode::out_of_range, "epsilon or delta out of range");
   if (chunk_count > k_store_max_chunks) return err(ErrorCode::out_of_range, "chunk count " + std::to_string(chunk_count));
-  if (table_offset != k_store_header_bytes || table_bytes != std::uint64_t(chunk_count) * k_store_chunk_entry_bytes)
+  if (table_offset != k_store_header_bytes || table_bytes != std::uint64_t(chunk_count) * entry_bytes)
     return err(ErrorCode::corrupt, "chunk table offset or length inconsistent with the chunk count");
   if (table_bytes > bytes.size() - table_offset)
     return err(ErrorCode::truncated, "chunk table runs past the end of the file (" + std::to_string(bytes.size()) +
@@ -287,9 +304,20 @@ Result<StoreView> StoreView::parse(std::span<const std::uint8_t> bytes, std::str
   std::uint64_t expect_offset = table_offset + table_bytes;
   for (std::uint32_t i = 0; i < chunk_count; ++i) {
     ChunkInfo& c = view.chunks_[i];
+    const ByteReader entry_start = t;
     for_each_chunk_field([&](const char*, bool, auto& field) { get_field(t, field); }, c);
-    t.skip(16);
+    if (h.version_minor < 3) {
+      // Older entries: the common fields, then reserved bytes, read as one level.
+      c = ChunkInfo{c.chunk_id, c.patch_id, c.dp_count, c.flags, c.bounds_min, c.bounds_max,
+                    c.cone_axis, c.cone_cos, c.payload_offset, c.payload_bytes, c.checksum};
+      c.epsilon = h.epsilon;
+      c.delta = h.delta;
+      t = entry_start;
+      t.skip(entry_bytes);
+    }
     const std::string name = "chunk " + std::to_string(i);
+    if (!(c.epsilon > 0.0 && c.epsilon <= 1.0) || !(c.delta > 0.0) || !std::isfinite(c.delta))
+      return err(ErrorCode::out_of_range, name + ": epsilon or delta out of range");
     if (c.payload_offset != expect_offset)
       return err(ErrorCode::corrupt, name + ": payload offset " + std::to_string(c.payload_offset) +
                                          " is not where the previous payload ends (" +
@@ -309,6 +337,9 @@ Result<StoreView> StoreView::parse(std::span<const std::uint8_t> bytes, std::str
   if (dp_total != h.dp_count)
     return err(ErrorCode::corrupt, "chunks hold " + std::to_string(dp_total) + " DPs, the header says " +
                                        std::to_string(h.dp_count));
+  if (h.level_count < 1 || h.level_count > k_store_max_levels)
+    return err(ErrorCode::out_of_range, "level count " + std::to_string(h.level_count));
+  if (Status s = check_hierarchy(view.chunks_, h.level_count); !s) return err(s.error().code, s.error().message);
   if (expect_offset != bytes.size())
     return err(expect_offset < bytes.size() ? ErrorCode::corrupt : ErrorCode::truncated,
                "file is " + std::to_string(bytes.size()) + " bytes, the chunk table accounts for " +
@@ -319,6 +350,53 @@ Result<StoreView> StoreView::parse(std::span<const std::uint8_t> bytes, std::str
 std::span<const std::uint8_t> StoreView::payload(std::size_t i) const {
   const ChunkInfo& c = chunks_.at(i);
   return bytes_.subspan(c.payload_offset, c.payload_bytes);
+}
+
+Status check_hierarchy(std::span<const ChunkInfo> chunks, std::uint32_t level_count) {
+  auto bad = [](std::size_t i, const std::string& what) {
+    return Status(make_error(ErrorCode::corrupt, "chunk " + std::to_string(i) + ": hierarchy: " + what));
+  };
+  if (level_count < 1 || level_count > k_store_max_levels)
+    return make_error(ErrorCode::out_of_range, "level count " + std::to_string(level_count) + " outside 1.." +
+                                                   std::to_string(k_store_max_levels));
+  if (chunks.empty() && level_count > 1) return make_error(ErrorCode::corrupt, "a hierarchy without nodes");
+  const std::uint64_t n = chunks.size();
+  std::uint64_t children = 0, non_roots = 0;
+  for (std::uint64_t i = 0; i < n; ++i) {
+    const ChunkInfo& c = chunks[i];
+    if (c.level >= level_count) return bad(i, "level " + std::to_string(c.level) + " of " + std::to_string(level_count));
+    if (i > 0 && c.level < chunks[i - 1].level) return bad(i, "the table is not sorted by level");
+    if (!std::isfinite(c.geometric_error) || !(c.geometric_error >= 0.0f))
+      return bad(i, "geometric error not finite and non-negative");
+    if ((c.level == 0) != (c.parent == k_no_parent)) return bad(i, "a root is exactly a node of level 0");
+    if (c.parent != k_no_parent) {
+      ++non_roots;
+      if (c.parent >= i) return bad(i, "parent " + std::to_string(c.parent) + " not before its child");
+      const ChunkInfo& p = chunks[c.parent];
+      if (p.level + 1 != c.level) return bad(i, "parent not one level coarser");
+      if (i < p.first_child || i >= std::uint64_t(p.first_child) + p.child_count)
+        return bad(i, "not among its parent's children");
+      if (c.geometric_error > p.geometric_error) return bad(i, "geometric error larger than its parent's");
+    }
+    const bool leaf_level = c.level + 1u == level_count;
+    if (leaf_level != (c.child_count == 0)) return bad(i, "children exactly on every level but the finest");
+    if (c.child_count == 0 && c.first_child != 0) return bad(i, "first child set without children");
+    if (c.child_count > 0 && (c.first_child <= i || std::uint64_t(c.first_child) + c.child_count > n))
+      return bad(i, "children outside the table");
+    children += c.child_count;
+  }
+  // Every non-root lies in its parent's range, and the ranges count as many
+  // children as there are non-roots: each child range holds its own children only.
+  if (children != non_roots)
+    return make_error(ErrorCode::corrupt, "hierarchy: child ranges count " + std::to_string(children) +
+                                              " children, the table has " + std::to_string(non_roots));
+  return {};
+}
+
+LevelRange level_range(std::span<const ChunkInfo> chunks, std::uint32_t level) {
+  const auto lo = std::partition_point(chunks.begin(), chunks.end(), [&](const ChunkInfo& c) { return c.level < level; });
+  const auto hi = std::partition_point(lo, chunks.end(), [&](const ChunkInfo& c) { return c.level <= level; });
+  return {std::uint32_t(lo - chunks.begin()), std::uint32_t(hi - chunks.begin())};
 }
 
 Status check_payload_holds(Codec codec, std::uint64_t dp_count, std::uint64_t payload_bytes) {

@@ -4,6 +4,7 @@
 // byte for byte what `dpbuild MODEL` writes.
 #pragma once
 
+#include <dp/hierarchy.hpp>
 #include <dp/patch.hpp>
 #include <dp/progress.hpp>
 #include <dp/sampling.hpp>
@@ -21,6 +22,11 @@ struct BuildOptions {
   SimplifyParams simplify_params;
   Codec codec = Codec::dpq;
   DpqErrorBounds dpq_bounds; // codec dpq only
+  // A multiresolution store (format 1.3 levels, hierarchy.hpp), the default;
+  // false: one level of one chunk per patch. Coarser levels come from the
+  // simplifier: without simplify, one level.
+  bool hierarchy = true;
+  HierarchyParams hierarchy_params;
 };
 
 enum class BuildStage { sample, simplify, encode };
@@ -32,11 +38,16 @@ const char* build_stage_name(BuildStage stage); // "sample", "simplify", "encode
 using BuildProgressFn = std::function<void(BuildStage stage, double fraction)>;
 
 struct BuiltStore {
-  SampledModel stored;           // the DPs the store holds (all sampled ones without simplification)
+  // The DPs the store holds (all sampled ones without simplification); of a
+  // hierarchy, its finest level (one patch range for all of them).
+  SampledModel stored;
   std::size_t sampled_dps = 0;
   std::uint64_t uncovered_witnesses = 0; // simplify only
   StoreContents contents;
   double seconds_sample = 0, seconds_simplify = 0, seconds_encode = 0; // wall clock
+  // A hierarchy: its levels' DP counts, coarse to fine; sampling and
+  // simplification run node by node, timed together as seconds_simplify.
+  std::vector<std::uint64_t> level_dps;
 };
 
 // Fails with the failing stage's error (sampling, simplification or encoding).

@@ -15,4 +15,12 @@ namespace dp {
 Result<StoreContents> build_store_contents(const SampledModel& sampled, const std::string& model_name, Codec codec,
                                            const DpqErrorBounds& dpq_bounds = {}, const ProgressFn& progress = {});
 
+// Encodes one chunk's DPs against header h, with info.epsilon and
+// info.delta in place of the header's where set (a coarser level's node), and
+// describes (info: count, bounds, normal cone) the DPs a reader will decode
+// from it, which a lossy codec moves a little: readers cull and validate with
+// those. Reads only its arguments, so chunks may be encoded concurrently.
+Result<std::vector<std::uint8_t>> encode_chunk_dps(const StoreHeader& h, std::span<const DifferentialPoint> dps,
+                                                   ChunkInfo& info);
+
 } // namespace dp

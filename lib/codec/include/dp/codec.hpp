@@ -36,6 +36,8 @@ Status decode_chunk(const StoreView& view, std::size_t i, std::vector<Differenti
 // For chunks that arrive without their store file (streamed): checks
 // info.dp_count against the payload size, resizes out to it, then decodes
 // as above. A count from the network never allocates more than its payload justifies.
+// A node with its own epsilon and delta (info.epsilon, info.delta: a coarser
+// level of a hierarchy, store.hpp) decodes with those instead of the header's.
 Status decode_chunk_payload(const StoreHeader& header, const ChunkInfo& info, std::span<const std::uint8_t> payload,
                             std::vector<DifferentialPoint>& out);
 

@@ -1,17 +1,36 @@
 // The .dps store: a versioned, checksummed, self-describing container of DP
 // chunks, read through a memory map.
 //
-// Layout (little-endian, format version 1.2):
+// Layout (little-endian, format version 1.3):
 //   header      256 bytes: magic "DPSTORE\0", version, codec, counts, epsilon,
 //               delta, model bounds, table offset/length/checksum, model
 //               name (bytes 128..191), codec parameters (bytes 192..215: the
 //               dpq position step, frame step and curvature floor as float64,
 //               all zero for other codecs; 1.0 files have zeros there), the
 //               origin (bytes 216..239: three float64, finite; added in 1.2),
+//               the level count (bytes 240..243, uint32; added in 1.3),
 //               reserved zeros, header checksum (XXH3 of bytes 0..247)
-//   chunk table chunk_count entries of 96 bytes: chunk id, patch id, DP count,
-//               bounds, normal cone, payload offset and length, payload checksum
+//   chunk table chunk_count entries of 112 bytes (96 before 1.3): chunk id,
+//               patch id, DP count, bounds, normal cone, payload offset and
+//               length, payload checksum (80 bytes; then 16 reserved zeros
+//               before 1.3), then the node's level, child count, first child,
+//               parent, geometric error, epsilon and delta (1.3)
 //   payloads    one per chunk, in table order
+//
+// The hierarchy (1.3): every chunk is a node of a level-of-detail tree.
+// Level 0 is the coarsest; every node of level l < level_count - 1 has
+// children, all of level l + 1, contiguous in the table from first_child;
+// the table is sorted by level, so the payloads run coarse to fine. A
+// node's DPs cover its region of the surface at its level; its children
+// together cover the same region at the next, finer level (refinement by
+// replacement), so any cut of the tree (a set of nodes with exactly one node
+// on every root-to-leaf path) covers the surface, and each level taken whole
+// does. geometric_error bounds how far the node's DPs stand from the
+// surface, in model units, and never grows from a node to its children.
+// A node's epsilon and delta are those its DPs were made with (coarser levels
+// use larger ones); decoders recompute the rectangle widths with them.
+// 1.0 to 1.2 stores read as one level: every chunk a root and a leaf, with
+// the header's epsilon and delta.
 // A reader validates the header, the table checksum and every offset and
 // length before touching a payload; payload checksums are checked on decode
 // (or all at once by verify_all()). Writers write a temporary file in the
@@ -40,9 +59,14 @@
 namespace dp {
 
 inline constexpr std::uint16_t k_store_version_major = 1;
-inline constexpr std::uint16_t k_store_version_minor = 2;
+inline constexpr std::uint16_t k_store_version_minor = 3;
 inline constexpr std::size_t k_store_header_bytes = 256;
-inline constexpr std::size_t k_store_chunk_entry_bytes = 96;
+inline constexpr std::size_t k_store_chunk_entry_bytes = 112;
+inline constexpr std::size_t k_store_chunk_entry_bytes_1_2 = 96; // formats 1.0 to 1.2
+// The table entry size of a format minor version.
+inline constexpr std::size_t store_chunk_entry_bytes(std::uint16_t minor) {
+  return minor >= 3 ? k_store_chunk_entry_bytes : k_store_chunk_entry_bytes_1_2;
+}
 inline constexpr std::size_t k_store_model_name_bytes = 64;
 inline constexpr std::uint32_t k_store_max_chunks = 1u << 24;
 // At most this many DPs in one chunk (bounds what decoding one chunk allocates).
@@ -50,6 +74,10 @@ inline constexpr std::uint32_t k_store_max_chunk_dps = 1u << 24;
 // A dpq DP costs at least 0.2 bits, so a dpq payload of B bytes holds at most
 // 64 B + 64 DPs; a table claiming more is refused before anything is allocated.
 inline constexpr std::uint64_t k_dpq_max_dps_per_byte = 64;
+// At most this many levels in a hierarchy (1.3); a single-level store has 1.
+inline constexpr std::uint32_t k_store_max_levels = 32;
+// ChunkInfo::parent of a root node.
+inline constexpr std::uint32_t k_no_parent = 0xffffffffu;
 
 // Chunk codecs (codec.hpp, a layer above the store, encodes and decodes any of them).
 enum class Codec : std::uint32_t {
@@ -74,6 +102,7 @@ struct StoreHeader {
   std::string model_name; // at most 63 bytes
   DpqParams dpq;          // codec dpq only; all zero otherwise
   glm::dvec3 origin{0.0}; // world position of the DPs' frame (SampledModel::origin)
+  std::uint32_t level_count = 1; // levels of the hierarchy (1.3); 1 for older stores
 };
 
 struct ChunkInfo {
@@ -89,6 +118,15 @@ struct ChunkInfo {
   std::uint64_t payload_offset = 0;
   std::uint64_t payload_bytes = 0;
   std::uint64_t checksum = 0;
+  // The node's place in the hierarchy (format 1.3; see the layout above).
+  // Older stores read as level 0, no children, no parent, error 0.
+  std::uint16_t level = 0;
+  std::uint16_t child_count = 0;
+  std::uint32_t first_child = 0;        // table index of the first child; 0 without children
+  std::uint32_t parent = k_no_parent;   // table index of the parent node
+  float geometric_error = 0.0f;         // model units, >= 0, finite
+  // The node's epsilon and delta (0: the header's, filled in on write and read).
+  double epsilon = 0.0, delta = 0.0;
 };
 
 // Whether a payload of payload_bytes bytes can hold dp_count DPs of the
@@ -117,7 +155,30 @@ void for_each_chunk_field(F&& f, Infos&... infos) {
   f("payload_offset", true, infos.payload_offset...);
   f("payload_bytes", false, infos.payload_bytes...);
   f("checksum", false, infos.checksum...);
+  f("level", false, infos.level...);
+  f("child_count", false, infos.child_count...);
+  f("first_child", false, infos.first_child...);
+  f("parent", false, infos.parent...);
+  f("geometric_error", false, infos.geometric_error...);
+  f("epsilon", false, infos.epsilon...);
+  f("delta", false, infos.delta...);
 }
+
+// The number of bytes for_each_chunk_field's fields take in a 1.3 entry up to
+// (not including) the hierarchy fields, which older entries leave zero.
+inline constexpr std::size_t k_store_chunk_common_bytes = 80;
+
+// Whether the chunks form a valid hierarchy of level_count levels (the rules
+// of the layout above): a named error for the first broken rule. A store
+// with level_count 1 must have every chunk a root and a leaf.
+Status check_hierarchy(std::span<const ChunkInfo> chunks, std::uint32_t level_count);
+
+// The table indices of the chunks of one level, in table order (a
+// contiguous range, the table being sorted by level).
+struct LevelRange {
+  std::uint32_t first = 0, end = 0;
+};
+LevelRange level_range(std::span<const ChunkInfo> chunks, std::uint32_t level);
 
 // Bounds and normal cone of a set of DPs (fills those ChunkInfo fields only).
 void describe_chunk(std::span<const DifferentialPoint> dps, ChunkInfo& info);

@@ -32,7 +32,7 @@
 
 namespace dp::protocol {
 
-inline constexpr std::uint16_t k_protocol_major = 2;
+inline constexpr std::uint16_t k_protocol_major = 3;
 inline constexpr std::uint16_t k_protocol_minor = 0;
 inline constexpr std::size_t k_max_text_bytes = 1024;       // agent names, error texts, reasons
 inline constexpr std::uint32_t k_min_frame_cap = 4096;      // the least max_frame_bytes a peer may announce

@@ -1,0 +1,105 @@
+// A level-of-detail hierarchy of DPs (store format 1.3, store.hpp): levels
+// from coarse (0) to fine, each a hole-free cover of the surface, split into
+// nodes of a bounded number of DPs; a node's children cover its region at the
+// next level. Two builders fill it: from a patch model (a quadtree per patch
+// in (u,v) at fine levels, patches merged at coarse ones; patch_hierarchy.cpp)
+// and from a DP set with no patches (meshes, clouds; a k-d split in space;
+// dp_set_hierarchy.cpp). hierarchy_store_contents() encodes either.
+#pragma once
+
+#include <dp/codec_dpq.hpp>
+#include <dp/differential_point.hpp>
+#include <dp/error.hpp>
+#include <dp/patch.hpp>
+#include <dp/progress.hpp>
+#include <dp/sampling.hpp>
+#include <dp/simplify.hpp>
+#include <dp/store.hpp>
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace dp {
+
+struct HierarchyParams {
+  // A region is split while the DPs it is expected to hold exceed target_node_dps;
+  // a node built with more than max_node_dps is split and built again.
+  std::uint32_t target_node_dps = 8192;
+  std::uint32_t max_node_dps = 16384;
+  // Each coarser level multiplies epsilon (capped at 1) and delta by these,
+  // and divides the sampling grid by delta_factor. Measured on the teapot
+  // at grid 70 (docs/formats.md): delta x 2 a level makes the store 1.53 x
+  // the single level, x 2.5 1.34 x, x 3 1.24 x.
+  double epsilon_factor = 4.0;
+  double delta_factor = 2.5;
+  // Levels: 0 picks them (patch models: until the coarsest grid would drop
+  // below min_grid; DP sets: until the coarsest level fits one node).
+  int levels = 0;
+  int min_grid = 4;
+  // No level samples coarser than this per patch: a DP covers its sampling
+  // cell only where the cell is small against the curvature radius, so a
+  // coarse level still samples finely and leaves its reduction to the
+  // simplifier (measured: grid 4 left 3e-4 of the teapot uncovered at level 0).
+  int min_sampling_grid = 16;
+  // Each node is checked against its region's true surface at this many
+  // times the finest grid (the holes check's density) and takes back a
+  // sampled DP where a check point is left uncovered; 0 skips the check.
+  int check_grid_multiple = 4;
+};
+
+struct HierarchyNode {
+  std::vector<DifferentialPoint> dps; // relative to the hierarchy's origin
+  std::uint32_t patch_id = 0;         // the node's first patch (0 for DP sets)
+  std::uint32_t parent = k_no_parent; // index into the previous (coarser) level's nodes
+  float geometric_error = 0.0f;       // model units; never below a child's
+};
+
+struct HierarchyLevel {
+  double epsilon = 0, delta = 0; // what its DPs were made with
+  int grid = 0;                  // per-patch sampling grid (patch models), 0 for DP sets
+  std::vector<HierarchyNode> nodes; // grouped by parent, parents in order
+  std::uint64_t sampled_dps = 0;    // sampled before simplification (patch models)
+};
+
+struct Hierarchy {
+  std::vector<HierarchyLevel> levels; // coarse to fine
+  glm::dvec3 origin{0.0};
+  bool flipped = false;               // orientation, as SampledModel::flipped
+  std::uint32_t patch_count = 0;
+};
+
+// A DP's geometric error, model units: how far its flat rectangle stands
+// from the surface, the largest height of its osculating paraboloid over
+// the rectangle x 1.25 (coverage.hpp's height_bound without its epsilon
+// floor). epsilon is unused (the widths already reflect it); kept for callers.
+float dp_geometric_error(const DifferentialPoint& dp, double epsilon);
+
+// Builds every level of a patch model: level L-1 samples at sampling.grid
+// with sampling.epsilon and delta (its default resolved as sample_model
+// does), each coarser one at epsilon x epsilon_factor, delta x delta_factor
+// and grid / delta_factor. Every node is sampled and simplified on its own
+// region (a sub-domain of one patch, or whole patches), so its DPs cover that
+// region whatever its neighbours are drawn at; then checked against the
+// region's surface at check_grid_multiple x the finest grid, a sampled DP
+// taken back for any point left uncovered. progress: per level.
+Result<Hierarchy> build_patch_hierarchy(const Model& model, const SamplingParams& sampling,
+                                        const SimplifyParams& simplify, const HierarchyParams& params,
+                                        const ProgressFn& progress = {});
+
+// Builds a hierarchy over a DP set without patches: the finest level is the
+// set itself (its epsilon and delta), split by a k-d tree into nodes of at
+// most params.target_node_dps; each coarser level keeps, node by node, a
+// subset of the finer DPs widened to epsilon x epsilon_factor and delta x
+// delta_factor that still covers (coverage.hpp) every finer DP's centre.
+Result<Hierarchy> build_dp_set_hierarchy(std::span<const DifferentialPoint> dps, double epsilon, double delta,
+                                         const glm::dvec3& origin, const HierarchyParams& params);
+
+// Encodes every node (one chunk each, on every core) into a format 1.3 store:
+// the table sorted by level, children contiguous, header epsilon and delta
+// those of the finest level. progress: per node.
+Result<StoreContents> hierarchy_store_contents(const Hierarchy& hierarchy, const std::string& model_name, Codec codec,
+                                               const DpqErrorBounds& dpq_bounds = {}, const ProgressFn& progress = {});
+
+} // namespace dp

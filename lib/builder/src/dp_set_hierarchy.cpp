@@ -1,0 +1,157 @@
+// build_dp_set_hierarchy (hierarchy.hpp): a DP set with no patches and no
+// true surface to check against (meshes, clouds). A balanced k-d tree over
+// the set's positions, split at the median of the longest extent; a level
+// is every second depth of it, so a node has up to four children and the
+// finest level's cells hold at most target_node_dps DPs. Levels are built
+// bottom-up, node by node: the candidates are the node's children's DPs
+// widened to the coarser epsilon and delta, the witnesses the finest DPs of
+// the node's cell; a greedy pass keeps a candidate whose own centre is not
+// yet covered, then any witness still uncovered keeps itself (a DP always
+// covers its own centre). So each node covers every finest DP centre of its
+// cell, at every level, and any cut covers them all.
+#include "point_grid.hpp"
+
+#include <dp/coverage.hpp>
+#include <dp/hierarchy.hpp>
+#include <dp/parallel.hpp>
+
+#include <glm/common.hpp>
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace dp {
+namespace {
+
+struct Cell {
+  std::uint32_t lo = 0, hi = 0; // range of the k-d ordered finest DPs
+};
+
+// Reorders idx[lo, hi) in place; cells[d] gets the cells of depth d, left to right.
+void kd_split(std::span<const DifferentialPoint> dps, std::vector<std::uint32_t>& idx, std::uint32_t lo, std::uint32_t hi,
+              int depth, int max_depth, std::vector<std::vector<Cell>>& cells) {
+  cells[std::size_t(depth)].push_back({lo, hi});
+  if (depth == max_depth) return;
+  glm::vec3 mn(3e38f), mx(-3e38f);
+  for (std::uint32_t i = lo; i < hi; ++i) {
+    mn = glm::min(mn, dps[idx[i]].position);
+    mx = glm::max(mx, dps[idx[i]].position);
+  }
+  const glm::vec3 ext = mx - mn;
+  const int axis = ext.x >= ext.y && ext.x >= ext.z ? 0 : ext.y >= ext.z ? 1 : 2;
+  const std::uint32_t mid = lo + (hi - lo) / 2;
+  std::nth_element(idx.begin() + lo, idx.begin() + mid, idx.begin() + hi,
+                   [&](std::uint32_t a, std::uint32_t b) { return dps[a].position[axis] < dps[b].position[axis]; });
+  kd_split(dps, idx, lo, mid, depth + 1, max_depth, cells);
+  kd_split(dps, idx, mid, hi, depth + 1, max_depth, cells);
+}
+
+DifferentialPoint widened(DifferentialPoint q, double epsilon, double delta) {
+  q.lambda_u = half_width(q.k_u, epsilon, delta);
+  q.lambda_v = half_width(q.k_v, epsilon, delta);
+  return q;
+}
+
+// The kept subset of `candidates` (widened) that covers every witness.
+std::vector<DifferentialPoint> cover(std::span<const DifferentialPoint> candidates,
+                                     std::span<const DifferentialPoint> witnesses, double epsilon, double delta,
+                                     const CoverageTolerance& tol) {
+  std::vector<DifferentialPoint> wide;
+  float reach = 0;
+  for (const DifferentialPoint& c : candidates) {
+    wide.push_back(widened(c, epsilon, delta));
+    reach = std::max(reach, coverage_radius(wide.back(), tol));
+  }
+  for (const DifferentialPoint& w : witnesses) reach = std::max(reach, coverage_radius(widened(w, epsilon, delta), tol));
+  const PointGrid grid(witnesses, reach);
+  std::vector<bool> covered(witnesses.size(), false);
+  std::vector<DifferentialPoint> kept;
+  auto keep = [&](const DifferentialPoint& q) {
+    kept.push_back(q);
+    grid.near(q.position, [&](std::uint32_t i) {
+      if (!covered[i] && covers(q, SurfaceSample{witnesses[i].position, witnesses[i].normal}, tol)) covered[i] = true;
+    });
+  };
+  for (const DifferentialPoint& q : wide) {
+    bool own_covered = false; // the candidate's own centre, among the witnesses
+    grid.near(q.position, [&](std::uint32_t i) {
+      own_covered |= covered[i] && witnesses[i].position == q.position;
+    });
+    if (!own_covered) keep(q);
+  }
+  for (std::size_t i = 0; i < witnesses.size(); ++i)
+    if (!covered[i]) keep(widened(witnesses[i], epsilon, delta));
+  return kept;
+}
+
+} // namespace
+
+Result<Hierarchy> build_dp_set_hierarchy(std::span<const DifferentialPoint> dps, double epsilon, double delta,
+                                         const glm::dvec3& origin, const HierarchyParams& params) {
+  if (dps.empty()) return make_error(ErrorCode::invalid_argument, "a hierarchy needs at least one DP");
+  if (!(epsilon > 0.0 && epsilon <= 1.0) || !(delta > 0.0) || !std::isfinite(delta))
+    return make_error(ErrorCode::invalid_argument, "epsilon or delta out of range");
+  int levels = params.levels;
+  if (levels <= 0) {
+    levels = 1;
+    for (double cells = 1; double(dps.size()) / cells > params.target_node_dps && levels < int(k_store_max_levels);
+         cells *= 4)
+      ++levels;
+  }
+  levels = std::clamp(levels, 1, int(k_store_max_levels));
+  const int depth = 2 * (levels - 1);
+  std::vector<std::uint32_t> idx(dps.size());
+  std::iota(idx.begin(), idx.end(), 0u);
+  std::vector<std::vector<Cell>> cells(std::size_t(depth) + 1);
+  kd_split(dps, idx, 0, std::uint32_t(dps.size()), 0, depth, cells);
+  std::vector<DifferentialPoint> ordered(dps.size());
+  for (std::size_t i = 0; i < dps.size(); ++i) ordered[i] = dps[idx[i]];
+  glm::vec3 lo = ordered[0].position, hi = lo;
+  for (const DifferentialPoint& q : ordered) {
+    lo = glm::min(lo, q.position);
+    hi = glm::max(hi, q.position);
+  }
+  const double diagonal = std::max(double(glm::length(hi - lo)), 1e-30);
+
+  Hierarchy h;
+  h.origin = origin;
+  h.patch_count = 1;
+  h.levels.resize(std::size_t(levels));
+  for (int l = levels - 1; l >= 0; --l) {
+    HierarchyLevel& level = h.levels[std::size_t(l)];
+    const int up = levels - 1 - l;
+    level.epsilon = std::min(1.0, epsilon * std::pow(params.epsilon_factor, up));
+    level.delta = delta * std::pow(params.delta_factor, up);
+    const std::vector<Cell>& mine = cells[std::size_t(2 * l)];
+    level.nodes.resize(mine.size());
+    CoverageTolerance tol = default_coverage_tolerance(diagonal, level.epsilon);
+    tol.reserve_relative = 0.02f; // room for the codec to move the DPs, as simplification leaves
+    tol.reserve_absolute = float(2e-5 * diagonal);
+    const HierarchyLevel* finer = l + 1 < levels ? &h.levels[std::size_t(l + 1)] : nullptr;
+    parallel_for(mine.size(), default_thread_count(), [&](std::size_t k) {
+      const Cell c = mine[k];
+      const std::span<const DifferentialPoint> witnesses(ordered.data() + c.lo, c.hi - c.lo);
+      HierarchyNode& n = level.nodes[k];
+      if (!finer) {
+        n.dps.assign(witnesses.begin(), witnesses.end());
+      } else {
+        std::vector<DifferentialPoint> candidates;
+        for (std::size_t g = 4 * k; g < 4 * k + 4; ++g) // the grandchildren cells are the children nodes
+          candidates.insert(candidates.end(), finer->nodes[g].dps.begin(), finer->nodes[g].dps.end());
+        n.dps = cover(candidates, witnesses, level.epsilon, level.delta, tol);
+      }
+      for (const DifferentialPoint& q : n.dps) n.geometric_error = std::max(n.geometric_error, dp_geometric_error(q, level.epsilon));
+    }, [](std::size_t) {});
+    if (finer)
+      for (std::size_t g = 0; g < finer->nodes.size(); ++g) {
+        HierarchyNode& child = h.levels[std::size_t(l + 1)].nodes[g];
+        child.parent = std::uint32_t(g / 4);
+        level.nodes[g / 4].geometric_error = std::max(level.nodes[g / 4].geometric_error, child.geometric_error);
+      }
+  }
+  return h;
+}
+
+} // namespace dp

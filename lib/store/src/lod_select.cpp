@@ -1,0 +1,131 @@
+#include <dp/lod_select.hpp>
+
+#include <glm/common.hpp>
+#include <glm/geometric.hpp>
+#include <glm/trigonometric.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace dp {
+namespace {
+
+struct Ranked {
+  std::uint32_t node;
+  double error;    // pixels
+  double distance; // eye to box
+  double offaxis;  // 1 - cos(angle between the view direction and the box centre)
+};
+
+// Larger error first; then nearer; then more central; then table order.
+bool before(const Ranked& a, const Ranked& b) {
+  if (a.error != b.error) return a.error > b.error;
+  if (a.distance != b.distance) return a.distance < b.distance;
+  if (a.offaxis != b.offaxis) return a.offaxis < b.offaxis;
+  return a.node < b.node;
+}
+
+double box_distance(const ChunkInfo& c, const glm::dvec3& eye) {
+  const glm::dvec3 lo(c.bounds_min), hi(c.bounds_max);
+  return glm::length(glm::max(glm::dvec3(0.0), glm::max(lo - eye, eye - hi)));
+}
+
+class Selector {
+public:
+  Selector(std::span<const ChunkInfo> nodes, const Camera& camera, double viewport_height)
+      : nodes_(nodes), camera_(camera), height_(viewport_height), frustum_(make_frustum(camera)),
+        forward_(glm::normalize(camera.target - camera.eye)) {}
+
+  bool visible(const ChunkInfo& c) const {
+    const glm::dvec3 lo(c.bounds_min), hi(c.bounds_max);
+    return !box_outside_frustum(frustum_, lo, hi) &&
+           !cone_faces_away(lo, hi, glm::dvec3(c.cone_axis), c.cone_cos, camera_.eye);
+  }
+  Ranked rank(std::uint32_t i) const {
+    const ChunkInfo& c = nodes_[i];
+    const glm::dvec3 to = 0.5 * (glm::dvec3(c.bounds_min) + glm::dvec3(c.bounds_max)) - camera_.eye;
+    const double len = glm::length(to);
+    return {i, projected_error_pixels(c, camera_, height_), box_distance(c, camera_.eye),
+            len > 0 ? 1.0 - glm::dot(to / len, forward_) : 0.0};
+  }
+
+private:
+  std::span<const ChunkInfo> nodes_;
+  const Camera& camera_;
+  double height_;
+  Frustum frustum_;
+  glm::dvec3 forward_;
+};
+
+bool over(std::uint64_t value, std::uint64_t limit) { return limit > 0 && value > limit; }
+
+} // namespace
+
+double projected_error_pixels(const ChunkInfo& node, const Camera& camera, double viewport_height) {
+  if (!(node.geometric_error > 0.0f)) return 0.0;
+  // An eye inside the box counts as at the near plane: finite, and larger
+  // than any node's seen from outside at that distance.
+  const double d = std::max(box_distance(node, camera.eye), std::max(camera.z_near, 1e-12));
+  const double focal = 0.5 * viewport_height / std::tan(0.5 * glm::radians(camera.fov_y_degrees));
+  return double(node.geometric_error) / d * focal;
+}
+
+Selection select_nodes(std::span<const ChunkInfo> nodes, const Camera& camera, double viewport_height,
+                       const SelectionParams& params) {
+  const Selector s(nodes, camera, viewport_height);
+  Selection out;
+  std::vector<Ranked> heap, kept; // heap: still to consider; kept: final members of the cut
+  const auto heap_order = [](const Ranked& a, const Ranked& b) { return before(b, a); };
+  std::vector<std::uint32_t> roots;
+  for (std::uint32_t i = 0; i < nodes.size() && nodes[i].level == 0; ++i)
+    if (s.visible(nodes[i])) heap.push_back(s.rank(i));
+  std::sort(heap.begin(), heap.end(), before);
+  for (const Ranked& r : heap) {
+    out.fetch.push_back(r.node);
+    out.dps += nodes[r.node].dp_count;
+    out.bytes += nodes[r.node].payload_bytes;
+  }
+  std::make_heap(heap.begin(), heap.end(), heap_order);
+  while (!heap.empty()) {
+    std::pop_heap(heap.begin(), heap.end(), heap_order);
+    const Ranked top = heap.back();
+    heap.pop_back();
+    const ChunkInfo& c = nodes[top.node];
+    if (top.error <= params.sse_pixels || c.child_count == 0) {
+      kept.push_back(top);
+      continue;
+    }
+    std::vector<Ranked> children;
+    std::uint64_t dps = out.dps - c.dp_count, bytes = out.bytes - c.payload_bytes;
+    for (std::uint32_t k = c.first_child; k < c.first_child + c.child_count; ++k)
+      if (s.visible(nodes[k])) {
+        children.push_back(s.rank(k));
+        dps += nodes[k].dp_count;
+        bytes += nodes[k].payload_bytes;
+      }
+    if (over(dps, params.max_dps) || over(bytes, params.max_bytes)) {
+      out.budget_limited = true;
+      kept.push_back(top);
+      continue;
+    }
+    out.dps = dps;
+    out.bytes = bytes;
+    std::sort(children.begin(), children.end(), before);
+    for (const Ranked& r : children) {
+      out.fetch.push_back(r.node);
+      heap.push_back(r);
+      std::push_heap(heap.begin(), heap.end(), heap_order);
+    }
+  }
+  // The cut in fetch order.
+  std::vector<std::uint32_t> position(nodes.size(), 0);
+  for (std::uint32_t k = 0; k < out.fetch.size(); ++k) position[out.fetch[k]] = k;
+  std::sort(kept.begin(), kept.end(), [&](const Ranked& a, const Ranked& b) { return position[a.node] < position[b.node]; });
+  for (const Ranked& r : kept) {
+    out.cut.push_back(r.node);
+    out.worst_error_pixels = std::max(out.worst_error_pixels, r.error);
+  }
+  return out;
+}
+
+} // namespace dp
