@@ -268,8 +268,9 @@ TEST(Protocol, HugeListCountIsTruncatedWithoutAllocating) {
   }
   std::vector<std::uint8_t> info = encode(sample_model_info());
   std::vector<std::uint8_t> payload(payload_of(info).begin(), payload_of(info).end());
-  // The chunk count sits just before the two table entries.
-  const std::size_t count_at = payload.size() - 2 * 68 - 4;
+  // The chunk count sits just before the two table entries (100 bytes each
+  // since protocol 3.0: 68 before, then the hierarchy fields).
+  const std::size_t count_at = payload.size() - 2 * 100 - 4;
   std::uint32_t n = 0;
   std::memcpy(&n, payload.data() + count_at, 4);
   ASSERT_EQ(n, 2u);
