@@ -139,7 +139,7 @@ int main(int argc, char** argv) {
   const double seconds_sample = b.seconds_sample, seconds_simplify = b.seconds_simplify;
   const std::uint64_t uncovered_witnesses = b.uncovered_witnesses;
   const dp::StoreContents& contents = b.contents;
-  if (!quiet && options.hierarchy) {
+  if (!quiet && !b.level_dps.empty()) {
     std::fprintf(stderr, "dpbuild: %zu levels built node by node in %.3f s%s; DPs per level, coarse to fine:",
                  b.level_dps.size(), seconds_simplify, s.flipped ? ", normals flipped outward" : "");
     for (std::uint64_t n : b.level_dps) std::fprintf(stderr, " %llu", (unsigned long long)n);

@@ -15,8 +15,12 @@ trap cleanup EXIT
 . "$(dirname "$0")/../../scripts/lib/dpserve.sh"
 
 mkdir -p "$tmp/root"
-timeout 120 "$bin/dpbuild" teapot -o "$tmp/root/teapot.dps" --grid 30 -q
+# The teapot as one level of one chunk per patch (the close-up below counts
+# per-patch chunks); sphere8 with levels of detail (2 at grid 10), whose copy
+# must come back byte for byte too.
+timeout 120 "$bin/dpbuild" teapot -o "$tmp/root/teapot.dps" --grid 30 --levels 1 -q
 timeout 120 "$bin/dpbuild" sphere8 -o "$tmp/root/sphere8.dps" --grid 10 -q
+check "sphere8 has levels of detail" bash -c "timeout 60 '$bin/dpinfo' '$tmp/root/sphere8.dps' --json | grep -q '\"level_count\":2'"
 printf 'not a store' > "$tmp/root/broken.dps"
 
 check "dpserve starts" start_server "$bin" "$tmp/serve.log" --root "$tmp/root" --idle-timeout 5

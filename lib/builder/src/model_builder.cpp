@@ -70,7 +70,10 @@ Result<BuiltStore> build_hierarchy_store(const Model& model, const BuildOptions&
 } // namespace
 
 Result<BuiltStore> build_store(const Model& model, const BuildOptions& options, const BuildProgressFn& progress) {
-  if (options.hierarchy && options.simplify) return build_hierarchy_store(model, options, progress);
+  // One level (a small grid) is the classic store of one chunk per patch.
+  if (options.hierarchy && options.simplify &&
+      patch_hierarchy_levels(options.sampling.grid, options.hierarchy_params) > 1)
+    return build_hierarchy_store(model, options, progress);
   BuiltStore out;
   Clock::time_point t = Clock::now();
   Result<SampledModel> sampled = sample_model(model, options.sampling, stage_progress(progress, BuildStage::sample));

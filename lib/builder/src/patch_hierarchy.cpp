@@ -116,10 +116,7 @@ private:
 // sampling of the whole model at the coarsest grid; the levels' settings.
 Status PatchHierarchyBuilder::prepare() {
   const double f = params_.delta_factor;
-  int levels = params_.levels;
-  if (levels <= 0)
-    levels = 1 + int(std::floor(std::log(double(sampling_.grid) / double(params_.min_grid)) / std::log(f) + 1e-9));
-  levels = std::clamp(levels, 1, int(k_store_max_levels));
+  const int levels = patch_hierarchy_levels(sampling_.grid, params_);
   SamplingParams probe = sampling_;
   probe.grid = std::max(params_.min_grid, int(std::lround(sampling_.grid / std::pow(f, levels - 1))));
   Result<SampledModel> s = sample_model(model_, probe);
@@ -383,6 +380,13 @@ Result<Hierarchy> PatchHierarchyBuilder::run(const ProgressFn& progress) {
 }
 
 } // namespace
+
+int patch_hierarchy_levels(int grid, const HierarchyParams& params) {
+  int levels = params.levels;
+  if (levels <= 0)
+    levels = 1 + int(std::floor(std::log(double(grid) / double(params.min_grid)) / std::log(params.delta_factor) + 1e-9));
+  return std::clamp(levels, 1, int(k_store_max_levels));
+}
 
 float dp_geometric_error(const DifferentialPoint& dp, double) {
   // The osculating paraboloid's largest height over the rectangle, x 1.25

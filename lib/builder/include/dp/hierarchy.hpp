@@ -76,6 +76,10 @@ struct Hierarchy {
 // floor). epsilon is unused (the widths already reflect it); kept for callers.
 float dp_geometric_error(const DifferentialPoint& dp, double epsilon);
 
+// The number of levels build_patch_hierarchy makes for a finest grid:
+// params.levels, or when 0, 1 + floor(log(grid / min_grid) / log(delta_factor)).
+int patch_hierarchy_levels(int grid, const HierarchyParams& params);
+
 // Builds every level of a patch model: level L-1 samples at sampling.grid
 // with sampling.epsilon and delta (its default resolved as sample_model
 // does), each coarser one at epsilon x epsilon_factor, delta x delta_factor

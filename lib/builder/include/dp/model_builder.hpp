@@ -24,7 +24,8 @@ struct BuildOptions {
   DpqErrorBounds dpq_bounds; // codec dpq only
   // A multiresolution store (format 1.3 levels, hierarchy.hpp), the default;
   // false: one level of one chunk per patch. Coarser levels come from the
-  // simplifier: without simplify, one level.
+  // simplifier: without simplify, one level; and a grid too small for a
+  // second level (patch_hierarchy_levels) writes that same single level.
   bool hierarchy = true;
   HierarchyParams hierarchy_params;
 };
