@@ -32,6 +32,7 @@ std::vector<std::vector<std::uint32_t>> coverage_lists(std::span<const Different
                                                        const CoverageTolerance& tol, const ProgressFn& progress) {
   detail::SpatialHash cells(largest_reach(dps, tol));
   for (std::uint32_t w = 0; w < witnesses.size(); ++w) cells.insert(witnesses[w].sample.position, w);
+  cells.build();
   std::vector<std::vector<std::uint32_t>> lists(dps.size());
   const std::size_t blocks = (dps.size() + k_block - 1) / k_block;
   // Pass 0 tests with margins; pass 1 adds the witnesses pass 0 left to no DP, without.
@@ -152,6 +153,7 @@ std::vector<std::uint8_t> covered_samples(std::span<const SurfaceSample> samples
   if (dps.empty()) return covered;
   detail::SpatialHash cells(largest_reach(dps, tol));
   for (std::uint32_t d = 0; d < dps.size(); ++d) cells.insert(dps[d].position, d);
+  cells.build();
   const std::size_t blocks = (samples.size() + k_block - 1) / k_block;
   parallel_for(blocks, default_thread_count(), [&](std::size_t b) {
     for (std::size_t i = b * k_block; i < std::min(samples.size(), (b + 1) * k_block); ++i)
