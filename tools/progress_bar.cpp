@@ -30,8 +30,11 @@ void ProgressBar::update(const char* stage, double fraction) {
     stage_start_ = Clock::now();
     last_draw_ = {};
     last_tenth_ = -1;
+    finished_ = false;
   }
   const bool final = fraction >= 1.0;
+  if (finished_) return;
+  finished_ = final;
   const Clock::time_point now = Clock::now();
   if (tty_) {
     // About ten redraws a second, whatever the caller's rate.

@@ -26,6 +26,7 @@ private:
   bool enabled_, tty_;
   Clock::time_point stage_start_{}, last_draw_{};
   int last_tenth_ = -1;
+  bool finished_ = false; // the stage's "done" is drawn once, however often 100% is reported
 };
 
 // "1:05" for 65 s, "12 s" under a minute.

@@ -219,6 +219,10 @@ TEST(Stream, LargestOnScreenComesFirst) {
     return !r.stats().views_done.empty() && r.stats().chunks_held == chunks.size();
   }));
   ASSERT_GT(chunks.size(), 2u);
+  // The server's order is the order of arrival; decoding on several threads
+  // may queue them otherwise.
+  std::sort(chunks.begin(), chunks.end(), [](const auto& a, const auto& b) { return a.arrival < b.arrival; });
+  for (std::size_t i = 0; i < chunks.size(); ++i) ASSERT_EQ(chunks[i].arrival, i) << "arrivals count 0, 1, ...";
   double previous = std::numeric_limits<double>::infinity();
   for (const net::ReceivedChunk& c : chunks) {
     const double radius = projected_radius_pixels(v.camera, glm::dvec3(c.info.bounds_min),

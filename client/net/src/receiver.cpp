@@ -189,7 +189,7 @@ struct Receiver::Impl {
     // decode on every core while this thread keeps reading.
     held[c.chunk] = true;
     ++decoding;
-    decode_on_pool(ReceivedChunk{c.chunk, c.level, table, {}, {}}, std::move(assembly));
+    decode_on_pool(ReceivedChunk{c.chunk, c.level, table, {}, {}, arrivals++}, std::move(assembly));
     assembly = {};
   }
 
@@ -310,6 +310,7 @@ struct Receiver::Impl {
   std::vector<bool> held;          // verified: decoded, or being decoded on the pool
   std::uint32_t decoded_count = 0; // decoded and queued
   std::uint32_t decoding = 0;      // on the pool
+  std::uint32_t arrivals = 0;      // chunks arrived whole, verified
   std::vector<ViewDoneRecord> views_waiting;
   std::optional<std::uint32_t> assembling;
   std::vector<std::uint8_t> assembly;

@@ -20,6 +20,10 @@ struct ReceivedChunk {
   ChunkInfo info;
   std::vector<DifferentialPoint> dps;
   std::vector<std::uint8_t> payload; // as encoded in the store; kept only when asked for
+  // Which chunk of the session this was to arrive whole (0, 1, ...): the
+  // server's order. Chunks decode on several threads, so the queue may hand
+  // them out in another order.
+  std::uint32_t arrival = 0;
 };
 
 class ChunkQueue {
