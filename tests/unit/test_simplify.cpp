@@ -121,8 +121,10 @@ TEST(Simplify, TeapotAcrossPatchBordersBeatsWithinPatches) {
 // Tiles: teapot grid 24 (18,432 DPs, 576 a patch) in tiles of 3 patches and
 // in blocks of a ninth of a patch (tile_dps 256: blocks of 8 x 8, 288 tiles), against one tile for the whole
 // model. The fix-up along the tile borders must leave no holes and keep the
-// count within 3% of the single pass.
-TEST(Simplify, TilesWithBorderFixupMatchOnePass) {
+// count within 3% of the single pass. About a minute of CPU: in the
+// SimplifyTeapot suite, which ctest runs as simplify.teapot (optimised build
+// only), not among the unit tests that also run under the sanitizers.
+TEST(SimplifyTeapot, TilesWithBorderFixupMatchOnePass) {
   const Model teapot = builtin_model("teapot").value();
   const Outcome one = run(teapot, 24, 0.0, true, std::size_t(1) << 31);
   EXPECT_EQ(one.result.tiles, 1u);
