@@ -152,6 +152,17 @@ TEST(Store, NotAStoreAndWrongVersion) {
   EXPECT_EQ(StoreView::parse(v2, "mem").error().code, ErrorCode::unsupported_version);
 }
 
+// Reseals the header checksum over an edited header, so that the parse reaches the field
+// check itself, and expects that check to refuse the store as out of range, naming `field`.
+void expect_header_refused(std::vector<std::uint8_t> bytes, const std::string& field) {
+  const std::uint64_t sum = checksum64(std::span(bytes.data(), k_store_header_bytes - 8));
+  std::memcpy(bytes.data() + k_store_header_bytes - 8, &sum, 8);
+  Result<StoreView> refused = StoreView::parse(bytes, "mem");
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error().code, ErrorCode::out_of_range);
+  EXPECT_NE(refused.error().message.find(field), std::string::npos) << refused.error().message;
+}
+
 // The origin (format 1.2, header bytes 216..239) round trips exactly; a
 // non-finite one is refused on write and, written by hand with a valid
 // header checksum, on read with an error that names it.
@@ -168,12 +179,7 @@ TEST(Store, OriginRoundTripsAndMustBeFinite) {
   std::vector<std::uint8_t> nan_origin = bytes;
   const double nan = std::nan("");
   std::memcpy(nan_origin.data() + 224, &nan, 8);
-  const std::uint64_t sum = checksum64(std::span(nan_origin.data(), k_store_header_bytes - 8));
-  std::memcpy(nan_origin.data() + k_store_header_bytes - 8, &sum, 8);
-  Result<StoreView> refused = StoreView::parse(nan_origin, "mem");
-  ASSERT_FALSE(refused.ok());
-  EXPECT_EQ(refused.error().code, ErrorCode::out_of_range);
-  EXPECT_NE(refused.error().message.find("origin is not finite"), std::string::npos) << refused.error().message;
+  expect_header_refused(nan_origin, "origin is not finite");
 
   contents.header.origin.y = std::numeric_limits<double>::infinity();
   EXPECT_EQ(serialize_store(contents).error().code, ErrorCode::invalid_argument);
@@ -192,12 +198,7 @@ TEST(Store, DeltaBeyondFloatRangeIsRefused) {
   ASSERT_NE(at, 0u) << "delta not found in the header";
   const double huge = 1e300;
   std::memcpy(bytes.data() + at, &huge, 8);
-  const std::uint64_t sum = checksum64(std::span(bytes.data(), k_store_header_bytes - 8));
-  std::memcpy(bytes.data() + k_store_header_bytes - 8, &sum, 8);
-  Result<StoreView> refused = StoreView::parse(bytes, "mem");
-  ASSERT_FALSE(refused.ok());
-  EXPECT_EQ(refused.error().code, ErrorCode::out_of_range);
-  EXPECT_NE(refused.error().message.find("delta"), std::string::npos) << refused.error().message;
+  expect_header_refused(bytes, "delta");
 
   contents.header.delta = huge;
   EXPECT_EQ(serialize_store(contents).error().code, ErrorCode::out_of_range);

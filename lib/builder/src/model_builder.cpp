@@ -17,8 +17,15 @@ ProgressFn stage_progress(const BuildProgressFn& progress, BuildStage stage) {
   return [&progress, stage](double f) { progress(stage, f); };
 }
 
-void end_stage(const BuildProgressFn& progress, BuildStage stage) {
-  if (progress) progress(stage, 1.0);
+// Runs one stage: `run(ProgressFn)` returns a Result; the stage's progress is bracketed by 0 and,
+// on success, 1, and `seconds` gets its wall time whether it succeeds or not.
+template <class Run>
+auto timed_stage(const BuildProgressFn& progress, BuildStage stage, double& seconds, Run&& run) {
+  const Clock::time_point t = Clock::now();
+  auto result = run(stage_progress(progress, stage));
+  if (result && progress) progress(stage, 1.0);
+  seconds = seconds_since(t);
+  return result;
 }
 
 } // namespace
@@ -37,12 +44,10 @@ namespace {
 Result<BuiltStore> build_hierarchy_store(const Model& model, const BuildOptions& options,
                                          const BuildProgressFn& progress) {
   BuiltStore out;
-  Clock::time_point t = Clock::now();
-  Result<Hierarchy> h = build_patch_hierarchy(model, options.sampling, options.simplify_params,
-                                              options.hierarchy_params, stage_progress(progress, BuildStage::simplify));
+  Result<Hierarchy> h = timed_stage(progress, BuildStage::simplify, out.seconds_simplify, [&](ProgressFn p) {
+    return build_patch_hierarchy(model, options.sampling, options.simplify_params, options.hierarchy_params, p);
+  });
   if (!h) return h.error();
-  end_stage(progress, BuildStage::simplify);
-  out.seconds_simplify = seconds_since(t);
   const HierarchyLevel& finest = h.value().levels.back();
   out.sampled_dps = finest.sampled_dps;
   for (const HierarchyLevel& l : h.value().levels) {
@@ -57,13 +62,11 @@ Result<BuiltStore> build_hierarchy_store(const Model& model, const BuildOptions&
   out.stored.grid = finest.grid;
   out.stored.flipped = h.value().flipped;
   out.stored.origin = h.value().origin;
-  t = Clock::now();
-  Result<StoreContents> contents = hierarchy_store_contents(h.value(), model.name, options.codec, options.dpq_bounds,
-                                                            stage_progress(progress, BuildStage::encode));
+  Result<StoreContents> contents = timed_stage(progress, BuildStage::encode, out.seconds_encode, [&](ProgressFn p) {
+    return hierarchy_store_contents(h.value(), model.name, options.codec, options.dpq_bounds, p);
+  });
   if (!contents) return contents.error();
-  end_stage(progress, BuildStage::encode);
   out.contents = std::move(contents).value();
-  out.seconds_encode = seconds_since(t);
   return out;
 }
 
@@ -75,31 +78,25 @@ Result<BuiltStore> build_store(const Model& model, const BuildOptions& options, 
       patch_hierarchy_levels(options.sampling.grid, options.hierarchy_params) > 1)
     return build_hierarchy_store(model, options, progress);
   BuiltStore out;
-  Clock::time_point t = Clock::now();
-  Result<SampledModel> sampled = sample_model(model, options.sampling, stage_progress(progress, BuildStage::sample));
+  Result<SampledModel> sampled = timed_stage(progress, BuildStage::sample, out.seconds_sample,
+                                             [&](ProgressFn p) { return sample_model(model, options.sampling, p); });
   if (!sampled) return sampled.error();
-  end_stage(progress, BuildStage::sample);
-  out.seconds_sample = seconds_since(t);
   out.sampled_dps = sampled.value().dps.size();
   if (options.simplify) {
-    t = Clock::now();
-    Result<SimplifyResult> r = simplify(model, sampled.value(), options.simplify_params,
-                                        stage_progress(progress, BuildStage::simplify));
+    Result<SimplifyResult> r = timed_stage(progress, BuildStage::simplify, out.seconds_simplify, [&](ProgressFn p) {
+      return simplify(model, sampled.value(), options.simplify_params, p);
+    });
     if (!r) return r.error();
-    end_stage(progress, BuildStage::simplify);
     out.stored = select_dps(sampled.value(), r.value().kept);
     out.uncovered_witnesses = r.value().uncovered_witnesses;
-    out.seconds_simplify = seconds_since(t);
   } else {
     out.stored = std::move(sampled).value();
   }
-  t = Clock::now();
-  Result<StoreContents> contents = build_store_contents(out.stored, model.name, options.codec, options.dpq_bounds,
-                                                        stage_progress(progress, BuildStage::encode));
+  Result<StoreContents> contents = timed_stage(progress, BuildStage::encode, out.seconds_encode, [&](ProgressFn p) {
+    return build_store_contents(out.stored, model.name, options.codec, options.dpq_bounds, p);
+  });
   if (!contents) return contents.error();
-  end_stage(progress, BuildStage::encode);
   out.contents = std::move(contents).value();
-  out.seconds_encode = seconds_since(t);
   return out;
 }
 
