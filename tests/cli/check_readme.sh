@@ -51,10 +51,10 @@ awk '/^## Headline figures/ { on = 1; next } on && /^## / { exit }
 # ---- the measurements (cheap commands) -------------------------------------
 cd "$tmp" || exit 1
 json() { json_field "$1" "$2"; }
-"$bin/dpbuild" teapot -o t.dps --json -q > t.json || fail "dpbuild teapot -o t.dps --json exited $?"
-"$bin/dpinfo" t.dps --holes teapot --json > holes.json || fail "dpinfo t.dps --holes teapot exited $?"
+timeout 300 "$bin/dpbuild" teapot -o t.dps --json -q > t.json || fail "dpbuild teapot -o t.dps --json exited $?"
+timeout 300 "$bin/dpinfo" t.dps --holes teapot --json > holes.json || fail "dpinfo t.dps --holes teapot exited $?"
 for c in raw draco meshopt; do
-  "$bin/dpbuild" teapot --codec "$c" -o "$c.dps" -q || fail "dpbuild teapot --codec $c exited $?"
+  timeout 300 "$bin/dpbuild" teapot --codec "$c" -o "$c.dps" -q || fail "dpbuild teapot --codec $c exited $?"
 done
 mkdir -p root && cp t.dps root/teapot.dps
 if start_server "$bin" serve.log --root root; then
@@ -64,10 +64,10 @@ else
   fail "dpserve did not start: $(cat serve.log)"
 fi
 if have_gl; then
-  "$bin/dpview" --store t.dps --headless --out dp.png > /dev/null 2>&1 || fail "dpview --store t.dps exited $?"
-  "$bin/dpview" --store t.dps --shading reference --headless --out reference.png > /dev/null 2>&1 ||
+  timeout 120 "$bin/dpview" --store t.dps --headless --out dp.png > /dev/null 2>&1 || fail "dpview --store t.dps exited $?"
+  timeout 120 "$bin/dpview" --store t.dps --shading reference --headless --out reference.png > /dev/null 2>&1 ||
     fail "dpview --shading reference exited $?"
-  "$bin/dpcompare" dp.png reference.png --json > compare.json || fail "dpcompare exited $?"
+  timeout 60 "$bin/dpcompare" dp.png reference.png --json > compare.json || fail "dpcompare exited $?"
   timeout 120 "$bin/dp_render_tests" --gtest_filter='*SimplifiedTeapotInRawAndDpq*' > render.txt 2>&1 ||
     fail "dp_render_tests --gtest_filter='*SimplifiedTeapotInRawAndDpq*' failed"
 fi
@@ -176,7 +176,7 @@ prose() {
   local name=$1 shown=$2 in_readme=$3 in_output=$4; shift 4
   local want got d=$'\001' # sed's delimiter: in no pattern
   want=$(grep -oE -- "$in_readme" "$readme" | head -n 1 | sed -E "s$d$in_readme$d\1$d" | tr -d ', ')
-  got=$("$@" 2>&1 | grep -oE -- "$in_output" | head -n 1 | sed -E "s$d$in_output$d\1$d")
+  got=$(timeout 60 "$@" 2>&1 | grep -oE -- "$in_output" | head -n 1 | sed -E "s$d$in_output$d\1$d")
   if [ -z "$want" ]; then fail "README figure '$name': pattern '$in_readme' not found in README"
   elif [ "$want" != "$got" ]; then fail "README figure '$name' is $want in README, \`$shown\` gives ${got:-nothing}"
   else ok; fi

@@ -7,8 +7,8 @@ trap 'rm -rf "$tmp"' EXIT
 . "$(dirname "$0")/../lib/check.sh"
 
 # Help and usage errors.
-check "dpbuild --help" bash -c "timeout 60 '$bin/dpbuild' --help | grep -q -- --epsilon"
-check "dpinfo --help" bash -c "timeout 60 '$bin/dpinfo' --help | grep -q -- --verify"
+expect_help "dpbuild --help" --epsilon "$bin/dpbuild" --help
+expect_help "dpinfo --help" --verify "$bin/dpinfo" --help
 expect_fail "dpbuild without args: usage error" 106 "MODEL is required" "$bin/dpbuild"
 
 # The teapot at the paper's sampling density.
@@ -87,7 +87,7 @@ timeout 120 "$bin/dpbuild" teapot -o "$tmp/warp.dps" --grid 8 --warp 7 -q
 timeout 120 "$bin/dpbuild" teapot -o "$tmp/plain8.dps" --grid 8 -q
 check "warped teapot verifies" bash -c "timeout 60 '$bin/dpinfo' '$tmp/warp.dps' --verify > /dev/null"
 check "warped teapot named" bash -c "timeout 60 '$bin/dpinfo' '$tmp/warp.dps' --json | grep -q teapot_warp7"
-check "warp moves the model" bash -c "test \"\$('$bin/dpinfo' '$tmp/warp.dps' --json | grep -o 'bounds_min[^]]*')\" != \"\$('$bin/dpinfo' '$tmp/plain8.dps' --json | grep -o 'bounds_min[^]]*')\""
+check "warp moves the model" bash -c "test \"\$(timeout 60 '$bin/dpinfo' '$tmp/warp.dps' --json | grep -o 'bounds_min[^]]*')\" != \"\$(timeout 60 '$bin/dpinfo' '$tmp/plain8.dps' --json | grep -o 'bounds_min[^]]*')\""
 # A store compared with one of other DPs is refused.
 expect_fail "compare mismatched stores: exit 1, named" 1 "do not hold the same chunks \(32 / 32 chunks, 12800 / 495 DPs\)" \
   "$bin/dpinfo" "$tmp/t20raw.dps" --compare "$tmp/warp.dps"

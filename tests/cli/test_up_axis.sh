@@ -21,7 +21,7 @@ for view in front top three-quarter; do
   same=$(psnr "$tmp/y_$view.png" "$tmp/z_$view.png")
   wrong=$(psnr "$tmp/wrong_$view.png" "$tmp/z_$view.png")
   # Unsimplified, the two models' DPs differ by rounding only (sums taken in another order):
-  # 75 dB measured, 1 level at most. (Simplified, rounding breaks the pruning's ties another
+  # 67.4 / 85.1 / 84.1 dB measured over the three views. (Simplified, rounding breaks the pruning's ties another
   # way and the DP sets differ.) A wrong up axis shows the teapot from another side.
   check "$view: y-up with --up y matches z-up (foreground PSNR $same dB > 60)" awk -v q="$same" 'BEGIN { exit !(q > 60) }'
   check "$view: y-up seen as z-up does not ($wrong dB < 25)" awk -v q="$wrong" 'BEGIN { exit !(q < 25) }'

@@ -6,8 +6,8 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 . "$(dirname "$0")/../lib/check.sh"
 
-check "dpview --help" bash -c "timeout 60 '$bin/dpview' --help | grep -q -- --shading"
-check "dpcompare --help" bash -c "timeout 60 '$bin/dpcompare' --help | grep -q -- --normals"
+expect_help "dpview --help" --shading "$bin/dpview" --help
+expect_help "dpcompare --help" --normals "$bin/dpcompare" --help
 timeout 120 "$bin/dpbuild" sphere8 -o "$tmp/s.dps" --grid 20 --no-simplify -q
 
 expect_fail "missing store: exit 1, named" 1 "io: .*missing.dps: cannot open" \
@@ -95,8 +95,11 @@ for shading in dp reference; do
   timeout 120 "$bin/dpview" --headless --store "$tmp/far.dps" --model "$tmp/far.bpt" --shading $shading --size 160x120 \
     --eye 1000003,-4,2 --target 1000000.1,0,0 --out "$tmp/far_$shading.png"
   timeout 120 "$bin/dpcompare" "$tmp/far_$shading.png" "$tmp/near_$shading.png" --json > "$tmp/far_cmp.json"
-  check "far $shading render matches the near one" \
-    awk -v q="$(json_field "$tmp/far_cmp.json" psnr_foreground)" 'BEGIN { exit !(q > 40) }'
+  # The origin keeps the far model's float coordinates as small as the near one's: the same pixels
+  # (dpcompare's PSNR above 140 dB and max_abs_interior 0 mean identical).
+  check "far $shading render equals the near one" \
+    awk -v q="$(json_field "$tmp/far_cmp.json" psnr_foreground)" -v m="$(json_field "$tmp/far_cmp.json" max_abs_interior)" \
+    'BEGIN { exit !(q > 140 && m == 0) }'
 done
 
 echo "dpview/dpcompare: $pass passed, $failures failed"

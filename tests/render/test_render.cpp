@@ -187,8 +187,8 @@ void expect_rejected(Scene& scene, std::initializer_list<Path> wrong, const char
 }
 
 // The teapot sampling of the tests: the paper's 70 x 70 per patch, with delta
-// small enough for the rim and knob creases (see README: the default delta,
-// 2% of the diagonal, lets rectangles overhang them) and just large enough to
+// small enough for the rim and knob creases (the default delta, 3 sample
+// spacings or 0.0513, lets rectangles overhang them) and just large enough to
 // leave no holes (0.02 leaves 0.2%).
 SamplingParams teapot_params() {
   SamplingParams p;
@@ -220,8 +220,10 @@ TEST(Render, SphereMatchesReferenceInDpAndDpAnalytic) {
   const ImageComparison analytic = compare_path(scene, Path::dp_analytic, "front", "sphere dp-analytic");
   EXPECT_TRUE(accepts(dp, k_sphere_bound)) << against(dp, k_sphere_bound);
   EXPECT_TRUE(accepts(analytic, k_sphere_bound)) << against(analytic, k_sphere_bound);
-  // Both paths at most one 8-bit level off the reference anywhere inside: at that floor a dB gap
-  // measures rounding, not the maps; the 1 dB bound applies once either is off by more.
+  // The two paths agree to one 8-bit level anywhere inside (measured: both 1 level off the
+  // reference). At that floor a dB gap measures rounding, not the maps, so the 1 dB bound
+  // applies only once either is off by more.
+  EXPECT_LE(std::abs(int(dp.max_abs_interior) - int(analytic.max_abs_interior)), 1);
   if (dp.max_abs_interior > 1 || analytic.max_abs_interior > 1) {
     EXPECT_LE(std::fabs(dp.psnr_interior - analytic.psnr_interior), 1.0);
     EXPECT_LE(std::fabs(dp.psnr_foreground - analytic.psnr_foreground), 1.0);
@@ -270,11 +272,11 @@ TEST(RenderMutation, TeapotBoundsRejectEllipseAndRect) {
 // spacings, 0.0513), simplified (12.5x fewer DPs), in raw and in dpq. Measured on
 // llvmpipe (foreground / interior dB):
 //   raw  front 31.36 / 39.20, top 26.41 / 27.01, three-quarter 28.59 / 30.54
-//   dpq  front 31.39 / 38.93, top 26.43 / 27.01, three-quarter 28.45 / 30.30
+//   dpq  front 31.27 / 38.78, top 26.47 / 27.05, three-quarter 28.49 / 30.36
 //   ellipse on the raw DPs: 22.51 / 28.64, 17.15 / 17.78, 21.03 / 25.41 (rect lower)
 // Bounds on raw 1.5 dB below it. dpq within 0.5 dB of raw (measured at most
-// 0.27; a dpq store coded 100x coarser in position and 20x in frame is 2.3 to
-// 8.8 dB off). Before the shared context the raw scene drew the dpq scene's
+// 0.42, front interior, with payload format 3; a dpq store coded 100x coarser
+// in position and 20x in frame is 2.4 to 8.7 dB off). Before the shared context the raw scene drew the dpq scene's
 // buffers, and the two agreed to 0.02 dB.
 struct SimplifiedTeapot {
   SampledModel kept;
@@ -346,12 +348,12 @@ TEST(RenderMutation, SimplifiedTeapotBoundsRejectSplatsAndACoarseCodec) {
 // origin, so no float on the GPU holds a coordinate near 1e6 (in world floats
 // the moved teapot's positions would round to 0.06 units, a few pixels here).
 // Measured on llvmpipe (grid 40, simplified, dpq; PSNR foreground / interior
-// against the unmoved teapot): dp 41.58 / 41.78 (scale 1e-6), 42.78 / 44.40
-// (1e6), 40.43 / 41.63 (offset 1e6), SSIM 0.997-0.998: the dpq stores differ
+// against the unmoved teapot): dp 40.90 / 42.66 (scale 1e-6), 40.38 / 43.01
+// (1e6), 40.36 / 42.92 (offset 1e6), SSIM 0.997: the dpq stores differ
 // by a few bytes (positions quantised to 1e-5 of the diagonal land a little
-// differently), moving a few rectangle edges by a pixel; reference 91.27 /
-// 90.86, 88.58 / 89.31, 87.96 / 90.28 (max difference 1 level). Bounds: dp
-// 39.0 / 40.0 dB and SSIM 0.995 (1.4 dB and 0.002 below the worst), reference
+// differently), moving a few rectangle edges by a pixel; reference 89.30 /
+// 90.86, 87.68 / 91.53, 87.68 / 90.28 (max difference 1 level). Bounds: dp
+// 39.0 / 40.0 dB and SSIM 0.995 (1.36 dB and 0.002 below the worst), reference
 // 80 dB. The moved teapots drawn as ellipses against the unmoved DPs: 18.2-18.3 / 21.3 dB, SSIM 0.81.
 // With the origin forced to 0 (world floats on the GPU, 0.06-unit steps at 1e6)
 // the moved teapot measured 8.4 dB (dp) and 7.6 dB (reference), SSIM 0.2-0.3.
@@ -574,9 +576,15 @@ TEST(Render, RejectsNonFiniteDpsAndBadSizes) {
   EXPECT_EQ(renderer.value()->chunk_count(), 0u);
   Camera camera;
   FrameSettings settings;
-  EXPECT_FALSE(renderer.value()->draw(camera, settings, 0, 600).ok());
+  Result<FrameStats> zero_width = renderer.value()->draw(camera, settings, 0, 600);
+  ASSERT_FALSE(zero_width.ok());
+  EXPECT_EQ(zero_width.error().code, ErrorCode::invalid_argument);
+  EXPECT_NE(zero_width.error().message.find("frame size"), std::string::npos) << zero_width.error().message;
   settings.path = Path::reference; // no reference surface loaded
-  EXPECT_FALSE(renderer.value()->draw(camera, settings, 64, 64).ok());
+  Result<FrameStats> no_reference = renderer.value()->draw(camera, settings, 64, 64);
+  ASSERT_FALSE(no_reference.ok());
+  EXPECT_EQ(no_reference.error().code, ErrorCode::invalid_argument);
+  EXPECT_NE(no_reference.error().message.find("no reference surface"), std::string::npos) << no_reference.error().message;
 }
 
 // A lossy codec moves DPs by up to 1e-5 of the model's diagonal, past bounds

@@ -60,7 +60,7 @@ check "builtin copy byte for byte" cmp -s "$tmp/builtin.dps" "$tmp/cache/teapot.
 # The server's default is what `dpbuild teapot` writes by default (simplified, dpq), byte for byte.
 timeout 120 "$bin/dpbuild" teapot -o "$tmp/default.dps" -q
 check "builtin store is dpbuild's default" cmp -s "$tmp/cache/teapot.dps" "$tmp/default.dps"
-check "builtin store is dpq" test "$("$bin/dpinfo" "$tmp/cache/teapot.dps" --json | json_field /dev/stdin codec)" = '"dpq"'
+check "builtin store is dpq" test "$(timeout 60 "$bin/dpinfo" "$tmp/cache/teapot.dps" --json | json_field /dev/stdin codec)" = '"dpq"'
 check "SIGINT exits 0" stop_server INT
 check "dpserve builtin restarts" start_server "$bin" "$tmp/again.log" --cache "$tmp/cache"
 check "first start built the cache" grep -q building "$tmp/builtin.log"

@@ -51,9 +51,8 @@ check "progressive: at most 4 chunks added a frame, all at the end ($held)" \
     exit !(p == n) }'
 
 check "progressive: strip written" test -s "$tmp/progress/strip.png"
-first_dps=$(sed -n '/"stream_frames"/,$p' "$tmp/progress.json" | json_field /dev/stdin dps)
-check "progressive: first frame holds part of the model ($first_dps DPs)" \
-  test "$first_dps" -lt "$(json_field "$tmp/progress.json" model_dps)"
+check "progressive: some frame holds part of the model, neither none nor all ($held)" \
+  awk -v h="$held" -v n="$chunks" 'BEGIN { k = split(h, a, " "); for (i = 1; i <= k; ++i) if (a[i] > 0 && a[i] < n) exit 0; exit 1 }'
 cmp -s "$tmp/progress/frame_$(printf %04d $((frames - 1))).png" "$tmp/local.png"
 check "progressive: last frame equals local" test $? -eq 0
 

@@ -59,7 +59,7 @@ check "window equals headless, byte for byte" cmp -s "$tmp/window.png" "$tmp/hea
 # title_has PATTERN: waits (up to 20 s) for the window title to match.
 title_has() {
   for _ in $(seq 1 200); do
-    title=$(xdotool getwindowname "$wid" 2>/dev/null)
+    title=$(timeout 10 xdotool getwindowname "$wid" 2>/dev/null)
     grep -Eq -- "$1" <<<"$title" && return 0
     sleep 0.1
   done
@@ -82,7 +82,7 @@ settled_frame() {
 last=
 press() {
   local key=$1 path=$2 light=$3
-  xdotool key --window "$wid" "$key"
+  timeout 10 xdotool key --window "$wid" "$key"
   check "key $key: title shows $path, $light light" title_has "^dpview: .* - $path, $light light"
   local frame
   frame=$(settled_frame)
@@ -110,9 +110,9 @@ press 2 dp-analytic diffuse
 press l dp-analytic specular
 press 1 dp specular
 # No reference was asked for, so key 6 is ignored: the l after it leaves dp, both light.
-xdotool key --window "$wid" 6 l
+timeout 10 xdotool key --window "$wid" 6 l
 check "key 6 without a reference: path stays dp" title_has "^dpview: .* - dp, both light"
-xdotool key --window "$wid" Escape
+timeout 10 xdotool key --window "$wid" Escape
 wait "$view_pid"
 status=$?
 view_pid=

@@ -114,7 +114,7 @@ cp "$tmp/root/teapot.dps" "$tmp/teapot.good"
 # Flip one byte in the middle of the file: inside some chunk's payload (payloads are nearly all of it).
 size=$(stat -c %s "$tmp/root/teapot.dps")
 printf '\xff' | dd of="$tmp/root/teapot.dps" bs=1 seek=$((size / 2)) conv=notrunc status=none
-check "damaged: dpinfo names the chunk" bash -c "'$bin/dpinfo' '$tmp/root/teapot.dps' 2>&1 | grep -q 'payload checksum mismatch'"
+expect_fail "damaged: dpinfo names the chunk" 2 "checksum_mismatch: .*: chunk [0-9]+ \(patch [0-9]+\): payload checksum mismatch" "$bin/dpinfo" "$tmp/root/teapot.dps"
 check "damaged: dpserve starts" start_server "$bin" "$tmp/damaged.log" --root "$tmp/root"
 timeout 60 "$bin/dpfetch" "127.0.0.1:$port" teapot --timeout 5 --stats "$tmp/damaged.json" -q 2> "$tmp/damaged.err"
 check "damaged: dpfetch does not complete (exit 2)" test $? -eq 2

@@ -33,7 +33,7 @@ TEST(Camera, NormalConeBackFacing) {
   // A wide cone is never culled, nor is anything when the eye is inside.
   EXPECT_FALSE(cone_faces_away(lo, hi, {0, 1, 0}, -1.0, eye));
   EXPECT_FALSE(cone_faces_away(lo, hi, {0, 1, 0}, 0.99, {0, 0, 0}));
-  // Brute force: when culled, no normal in the cone faces any box corner-to-eye direction.
+  // Brute force: when culled, no normal in the cone (axis and rim) faces any box corner-to-eye direction.
   // The axes sweep a full turn, so both outcomes must occur: counted, so a
   // cone_faces_away that never culled (or always did) fails here.
   int culled = 0, kept = 0;
@@ -46,10 +46,18 @@ TEST(Camera, NormalConeBackFacing) {
       continue;
     }
     ++culled;
+    // The axis and 16 normals on the cone's rim (the extreme ones), against every corner.
     const glm::dvec3 n = glm::normalize(axis);
-    for (int k = 0; k < 8; ++k) {
-      const glm::dvec3 corner(k & 1 ? hi.x : lo.x, k & 2 ? hi.y : lo.y, k & 4 ? hi.z : lo.z);
-      EXPECT_LT(glm::dot(n, eye - corner), 0.0);
+    const glm::dvec3 e1 = glm::normalize(glm::cross(n, std::fabs(n.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0)));
+    const glm::dvec3 e2 = glm::cross(n, e1);
+    const double sin_theta = std::sqrt(1.0 - cc * cc);
+    for (int r = -1; r < 16; ++r) {
+      const double t = r * (2.0 * M_PI / 16.0);
+      const glm::dvec3 normal = r < 0 ? n : cc * n + sin_theta * (std::cos(t) * e1 + std::sin(t) * e2);
+      for (int k = 0; k < 8; ++k) {
+        const glm::dvec3 corner(k & 1 ? hi.x : lo.x, k & 2 ? hi.y : lo.y, k & 4 ? hi.z : lo.z);
+        EXPECT_LT(glm::dot(normal, eye - corner), 0.0) << "trial " << trial << ", rim normal " << r;
+      }
     }
   }
   // Measured: 89 culled, 111 kept (deterministic). Bound: at least 50 of each (a quarter of the trials).

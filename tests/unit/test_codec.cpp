@@ -247,6 +247,22 @@ void expect_flips_decoded(Codec codec, std::size_t decoded, std::size_t flips) {
 
 // Every decoder, on every truncation and on flipped bytes: a named error or,
 // for a flip the format cannot detect, DPs that are still finite and valid.
+// The codes a damaged payload may be refused with: the ones that name bad
+// bytes, not a failure of the caller or the machine (io, invalid_argument).
+bool is_payload_error(ErrorCode code) {
+  switch (code) {
+  case ErrorCode::truncated:
+  case ErrorCode::corrupt:
+  case ErrorCode::out_of_range:
+  case ErrorCode::non_finite:
+  case ErrorCode::too_large:
+  case ErrorCode::unsupported_version:
+  case ErrorCode::bad_magic:
+  case ErrorCode::unknown_codec: return true;
+  default: return false;
+  }
+}
+
 TEST(Decoders, TruncatedAndFlippedPayloadsAreRefusedOrValid) {
   const Model teapot = builtin_model("teapot").value();
   for (Codec codec : {Codec::dpq, Codec::meshopt, Codec::draco, Codec::raw}) {
@@ -257,6 +273,7 @@ TEST(Decoders, TruncatedAndFlippedPayloadsAreRefusedOrValid) {
     for (std::size_t len = 0; len < payload.size(); ++len) {
       const Status s = decode_chunk_payload(c.header, std::span(payload.data(), len), out);
       ASSERT_FALSE(s.ok()) << "length " << len;
+      EXPECT_TRUE(is_payload_error(s.error().code)) << "length " << len << ": " << s.error().describe();
       EXPECT_FALSE(s.error().message.empty());
     }
     std::size_t decoded = 0;
@@ -265,6 +282,7 @@ TEST(Decoders, TruncatedAndFlippedPayloadsAreRefusedOrValid) {
       bad[i] ^= std::uint8_t(1u << (i % 8));
       const Status s = decode_chunk_payload(c.header, bad, out);
       if (!s.ok()) {
+        EXPECT_TRUE(is_payload_error(s.error().code)) << "flip at " << i << ": " << s.error().describe();
         EXPECT_FALSE(s.error().message.empty()) << "flip at " << i;
         continue;
       }
@@ -316,7 +334,7 @@ TEST(Decoders, DpqHugeParametersGiveFiniteDpsOrNamedErrors) {
   const Chunk c = sample_chunk(builtin_model("teapot").value(), 12, Codec::dpq);
   const std::vector<std::uint8_t> payload = encode_chunk_payload(c.header, c.dps).value();
   std::vector<DifferentialPoint> out(c.dps.size());
-  std::size_t refused = 0;
+  ASSERT_TRUE(decode_chunk_payload(c.header, payload, out).ok());
   for (double scale : {1e3, 1e10, 1e20, 1e25, 1e30, 1e35, 1e38, 1e45, 1e100, 1e300}) {
     for (int field = 0; field < 3; ++field) {
       StoreHeader h = c.header;
@@ -324,16 +342,25 @@ TEST(Decoders, DpqHugeParametersGiveFiniteDpsOrNamedErrors) {
       if (field == 1) h.dpq.curvature_floor *= scale;
       if (field == 2) h.delta *= scale;
       const Status s = decode_chunk_payload(h, payload, out);
-      if (!s) {
-        ++refused;
-        EXPECT_FALSE(s.error().message.empty());
+      SCOPED_TRACE("field " + std::to_string(field) + " scaled by " + std::to_string(scale));
+      // A wrong position step or curvature floor derails the prediction (positions are
+      // predicted along the curvature): refused, by the parameter check (out_of_range) or the
+      // decoder's finiteness check (corrupt). Delta only sizes the rectangles, which are
+      // clipped by curvature: it decodes up to the store's limit (k_store_max_delta).
+      if (field < 2) {
+        ASSERT_FALSE(s.ok());
+        EXPECT_TRUE(s.error().code == ErrorCode::out_of_range || s.error().code == ErrorCode::corrupt)
+            << s.error().describe();
         continue;
       }
-      for (const DifferentialPoint& dp : out)
-        ASSERT_TRUE(is_finite(dp)) << "field " << field << " scaled by " << scale;
+      if (!s) {
+        EXPECT_GT(scale, k_store_max_delta) << s.error().describe();
+        EXPECT_EQ(s.error().code, ErrorCode::non_finite) << s.error().describe();
+        continue;
+      }
+      for (const DifferentialPoint& dp : out) ASSERT_TRUE(is_finite(dp));
     }
   }
-  EXPECT_GT(refused, 0u) << "a position step of 1e300 model units cannot decode";
 }
 
 std::uint32_t row_stride(const std::vector<std::uint8_t>& payload) {

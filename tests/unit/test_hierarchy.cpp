@@ -152,7 +152,7 @@ TEST(Hierarchy, TableRoundTripsAndBrokenRulesAreRefused) {
     EXPECT_NE(test::error_message(s).find(rule), std::string::npos) << test::error_message(s);
     StoreContents c = b.contents;
     c.chunks = t;
-    EXPECT_FALSE(serialize_store(c).ok()) << rule;
+    EXPECT_EQ(test::error_code(serialize_store(c)), ErrorCode::corrupt) << rule;
   };
   refused([&](auto& t) { t[leaf].parent = 0; }, "parent");
   refused([&](auto& t) { t[leaf].geometric_error = 1e30f; }, "geometric error");

@@ -1,6 +1,7 @@
 // Simplification of mesh and cloud DPs against the input (point_simplify.hpp,
 // simplify_cover.hpp): every witness stays covered, far fewer DPs remain, and
 // the holes check counts what a set of DPs leaves uncovered.
+#include "../lib/error_code.hpp"
 #include "mesh_fixtures.hpp"
 
 #include <dp/point_simplify.hpp>
@@ -85,10 +86,14 @@ TEST(PointSimplify, HolesCountsWhatNoDpCovers) {
 TEST(PointSimplify, RefusesBadInput) {
   const std::vector<DifferentialPoint> dps(1);
   const std::vector<CoverWitness> bad{{{{0, 0, 0}, {0, 0, 1}}, -1.0f}};
-  EXPECT_FALSE(simplify_by_cover(dps, 0.1, bad, 1.0).ok());
-  EXPECT_FALSE(simplify_by_cover({}, 0.1, {}, 1.0).ok());
-  EXPECT_FALSE(simplify_by_cover(dps, 0.0, {}, 1.0).ok());
-  EXPECT_FALSE(simplify_by_cover(dps, 0.1, {}, 0.0).ok());
+  const auto refused = [](const auto& r, const char* what) {
+    EXPECT_EQ(test::error_code(r), ErrorCode::invalid_argument) << what;
+    EXPECT_NE(test::error_message(r).find(what), std::string::npos) << test::error_message(r);
+  };
+  refused(simplify_by_cover(dps, 0.1, bad, 1.0), "bad margin");
+  refused(simplify_by_cover({}, 0.1, {}, 1.0), "no DPs");
+  refused(simplify_by_cover(dps, 0.0, {}, 1.0), "epsilon");
+  refused(simplify_by_cover(dps, 0.1, {}, 0.0), "diagonal");
 }
 
 } // namespace

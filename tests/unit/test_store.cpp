@@ -125,8 +125,13 @@ TEST(Store, DamagedHeaderOrTableIsRefused) {
     std::vector<std::uint8_t> bytes = b.bytes;
     bytes[offset] ^= 0x01;
     Result<StoreView> view = StoreView::parse(bytes, "mem");
-    // Every header and table byte is covered by a checksum (the reserved ones too).
-    EXPECT_FALSE(view.ok()) << "flip at " << offset;
+    // Every header and table byte is covered by a checksum (the reserved ones too): the
+    // magic and version are checked before it, the checksums before any other field.
+    ASSERT_FALSE(view.ok()) << "flip at " << offset;
+    const ErrorCode code = view.error().code;
+    EXPECT_TRUE(code == ErrorCode::checksum_mismatch || code == ErrorCode::bad_magic ||
+                code == ErrorCode::unsupported_version)
+        << "flip at " << offset << ": " << view.error().describe();
   }
 }
 
