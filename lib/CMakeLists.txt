@@ -2,7 +2,8 @@
 #
 #   core       DP record and rectangle rule, errors, bytes, checksums, camera, DP comparison, parallel_for
 #   surface    patches, differential geometry, model readers, sampling      (core)
-#   mesh       mesh and point-cloud readers, curvature estimation           (surface)
+#   mesh       mesh and point-cloud readers, curvature estimation,
+#              simplification against the input                            (surface, simplify)
 #   simplify   coverage test, simplification, model checks                  (surface)
 #   store      the .dps format: header, chunk table, atomic writes, reader  (core)
 #   codec      chunk codecs: raw, dpq, Draco and meshopt baselines          (store)
