@@ -2,9 +2,9 @@
 #
 #   core       DP record and rectangle rule, errors, bytes, checksums, camera, DP comparison, parallel_for
 #   surface    patches, differential geometry, model readers, sampling      (core)
+#   simplify   coverage test, simplification, model checks                  (surface)
 #   mesh       mesh and point-cloud readers, curvature estimation,
 #              simplification against the input                            (surface, simplify)
-#   simplify   coverage test, simplification, model checks                  (surface)
 #   store      the .dps format: header, chunk table, atomic writes, reader  (core)
 #   codec      chunk codecs: raw, dpq, Draco and meshopt baselines          (store)
 #   builder    model -> sampled, simplified, encoded chunks -> store        (simplify, codec)
