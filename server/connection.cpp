@@ -26,24 +26,75 @@ void Connection::Batch::clear() {
   bytes = 0;
 }
 
-Connection::Connection(asio::ip::tcp::socket socket, std::uint64_t id, ConnectionManager& manager,
+Connection::Connection(Stream stream, std::uint64_t id, ConnectionManager& manager,
                        const RequestHandler& handler, const Limits& limits, const Log& log)
-    : socket_(std::move(socket)), timer_(socket_.get_executor()), id_(id), manager_(manager),
-      limits_(limits), log_(log), peer_(endpoint_text(socket_)), machine_(handler, limits),
+    : stream_(std::move(stream)), timer_(stream_.socket().get_executor()), id_(id), manager_(manager),
+      limits_(limits), log_(log), peer_(endpoint_text(stream_.socket())), machine_(handler, limits),
       started_(Clock::now()), last_activity_(started_) {}
 
 void Connection::start() {
-  asio::dispatch(socket_.get_executor(), [self = shared_from_this()] {
+  asio::dispatch(stream_.socket().get_executor(), [self = shared_from_this()] {
     std::error_code ignored;
-    self->socket_.set_option(asio::ip::tcp::no_delay(true), ignored);
+    self->stream_.socket().set_option(asio::ip::tcp::no_delay(true), ignored);
     self->arm_timer(self->last_activity_ + self->limits_.idle_timeout);
+    if (self->stream_.tls()) return self->peek_first_byte();
+    self->session_started_ = true;
     self->read();
   });
 }
 
+// A TLS client opens with a handshake record (content type 22); a dpstream
+// client with the frame magic. Peeking tells them apart without taking the
+// byte from the handshake.
+void Connection::peek_first_byte() {
+  stream_.socket().async_receive(asio::buffer(scratch_.data(), 1), asio::socket_base::message_peek,
+                                 [self = shared_from_this()](std::error_code ec, std::size_t) {
+                                   if (self->closed_) return;
+                                   if (ec) return self->close("closed before the TLS handshake: " + ec.message());
+                                   if (self->scratch_[0] != 22) return self->refuse_in_clear();
+                                   self->handshake();
+                                 });
+}
+
+void Connection::handshake() {
+  stream_.async_handshake([self = shared_from_this()](std::error_code ec) {
+    if (self->closed_) return;
+    if (ec) return self->close("TLS handshake failed: " + ec.message());
+    self->session_started_ = true;
+    self->last_activity_ = Clock::now();
+    self->read();
+  });
+}
+
+// The Error goes out in the clear, then what the client sent is read and
+// dropped until it closes (closing with its bytes unread would reset the
+// connection and could lose the Error on the way).
+void Connection::refuse_in_clear() {
+  clear_refusal_ = encode(ErrorMessage{Refusal::tls_required, "this port takes TLS: connect with --tls"});
+  begin_closing("tls_required: a client without TLS on a TLS port");
+  asio::async_write(stream_.socket(), asio::buffer(clear_refusal_),
+                    [self = shared_from_this()](std::error_code ec, std::size_t) {
+                      if (self->closed_) return;
+                      if (ec) return self->close(*self->closing_);
+                      std::error_code ignored;
+                      self->stream_.socket().shutdown(asio::ip::tcp::socket::shutdown_send, ignored);
+                      self->drain();
+                    });
+}
+
+void Connection::drain() {
+  stream_.socket().async_read_some(asio::buffer(scratch_), [self = shared_from_this()](std::error_code ec, std::size_t) {
+    if (self->closed_) return;
+    if (ec) return self->close(*self->closing_);
+    self->drain();
+  });
+}
+
 void Connection::stop(Refusal code, std::string why) {
-  asio::post(socket_.get_executor(), [self = shared_from_this(), code, why = std::move(why)] {
+  asio::post(stream_.socket().get_executor(), [self = shared_from_this(), code, why = std::move(why)] {
     if (self->closed_ || self->closing_) return;
+    // Nothing can be said on a TLS stream before its handshake.
+    if (!self->session_started_) return self->close(std::string(refusal_name(code)) + ": " + why);
     Reply reply;
     reply.frames.push_back(make_frame(ErrorMessage{code, why}));
     self->apply(reply);
@@ -54,7 +105,7 @@ void Connection::stop(Refusal code, std::string why) {
 
 void Connection::read() {
   const std::span<std::uint8_t> space = machine_.writable();
-  socket_.async_read_some(asio::buffer(space.data(), space.size()),
+  stream_.async_read_some(asio::buffer(space.data(), space.size()),
                           [self = shared_from_this()](std::error_code ec, std::size_t n) { self->on_read(ec, n); });
 }
 
@@ -100,8 +151,8 @@ void Connection::write() {
     return;
   }
   writing_ = true;
-  asio::async_write(socket_, batch_.buffers,
-                    [self = shared_from_this()](std::error_code ec, std::size_t n) { self->on_write(ec, n); });
+  stream_.async_write(batch_.buffers,
+                      [self = shared_from_this()](std::error_code ec, std::size_t n) { self->on_write(ec, n); });
 }
 
 void Connection::add_chunk_pieces() {
@@ -163,9 +214,7 @@ void Connection::begin_closing(std::string why) {
 void Connection::close(const std::string& why) {
   if (closed_) return;
   closed_ = true;
-  std::error_code ignored;
-  socket_.shutdown(asio::ip::tcp::socket::shutdown_both, ignored);
-  socket_.close(ignored);
+  stream_.close();
   timer_.cancel();
   const double seconds = std::chrono::duration<double>(Clock::now() - started_).count();
   char duration[32];
@@ -186,6 +235,8 @@ void Connection::arm_timer(Clock::time_point deadline) {
 void Connection::on_timer(std::error_code ec) {
   if (closed_ || ec == asio::error::operation_aborted) return;
   const Clock::time_point now = Clock::now();
+  if (!session_started_ && !closing_ && now - last_activity_ >= limits_.idle_timeout)
+    return close("no TLS handshake within " + std::to_string(limits_.idle_timeout.count()) + " ms");
   if (closing_) {
     if (now >= close_deadline_) return close(*closing_ + " (did not drain in time)");
     return arm_timer(close_deadline_);

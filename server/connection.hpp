@@ -1,4 +1,5 @@
-// One client connection: owns its socket, its buffers and its timer, and
+// One client connection: owns its stream (plain TCP or TLS, stream.hpp), its
+// buffers and its timer, and
 // drives its session's state machine (session_machine.hpp) with what it reads;
 // everything it does runs on its own strand, so it needs no locks. It lives as
 // long as an operation holds a shared_ptr to it (shared_from_this).
@@ -7,6 +8,7 @@
 #include "limits.hpp"
 #include "request_handler.hpp"
 #include "session_machine.hpp"
+#include "stream.hpp"
 
 #include <dp/protocol/frame.hpp>
 
@@ -29,8 +31,9 @@ class Connection : public std::enable_shared_from_this<Connection> {
 public:
   using Log = std::function<void(const std::string&)>;
 
-  // The socket's executor must be a strand: every handler runs on it.
-  Connection(asio::ip::tcp::socket socket, std::uint64_t id, ConnectionManager& manager,
+  // The socket's executor must be a strand: every handler runs on it. A TLS
+  // stream handshakes before the session starts.
+  Connection(Stream stream, std::uint64_t id, ConnectionManager& manager,
              const RequestHandler& handler, const Limits& limits, const Log& log);
 
   void start();
@@ -55,6 +58,10 @@ private:
     void clear();
   };
 
+  void peek_first_byte();
+  void handshake();
+  void refuse_in_clear();
+  void drain();
   void read();
   void on_read(std::error_code ec, std::size_t bytes);
   void apply(Reply& reply);
@@ -66,7 +73,7 @@ private:
   void arm_timer(Clock::time_point deadline);
   void on_timer(std::error_code ec);
 
-  asio::ip::tcp::socket socket_;
+  Stream stream_;
   asio::steady_timer timer_;
   std::uint64_t id_;
   ConnectionManager& manager_;
@@ -81,6 +88,9 @@ private:
   bool writing_ = false;
   std::optional<std::string> closing_; // why, once the session is ending
   bool closed_ = false;
+  bool session_started_ = false; // after the TLS handshake, at once for plain TCP
+  std::array<std::uint8_t, 512> scratch_{}; // a TLS port's peek at the first byte, and draining a refused client
+  std::vector<std::uint8_t> clear_refusal_; // the Error a plain client on a TLS port gets in the clear
   Clock::time_point started_, last_activity_, close_deadline_;
 };
 

@@ -3,6 +3,8 @@
 #include "catalog.hpp"
 #include "server.hpp"
 
+#include <dp/protocol/access_token.hpp>
+
 #include <CLI/CLI.hpp>
 
 #include <csignal>
@@ -15,6 +17,7 @@ int main(int argc, char** argv) {
   dp::server::ServerOptions options;
   double idle_seconds = double(options.limits.idle_timeout.count()) / 1000.0;
   bool keep_pages = false;
+  std::string token_file;
   app.add_option("--root", root, "folder of .dps stores, served by model name");
   app.add_option("--cache", cache, "where the built-in teapot's store is kept")->capture_default_str();
   app.add_option("--bind", options.bind, "address to listen on")->capture_default_str();
@@ -29,12 +32,29 @@ int main(int argc, char** argv) {
   app.add_option("--piece-bytes", options.limits.max_piece_bytes, "largest chunk piece in one frame")
       ->capture_default_str()->check(CLI::Range(1u, 64u << 20));
   app.add_flag("--keep-pages", keep_pages, "keep sent store pages resident (default: release them after sending)");
+  app.add_option("--tls-cert", options.tls_cert, "TLS on the port: certificate chain (PEM)")->check(CLI::ExistingFile);
+  app.add_option("--tls-key", options.tls_key, "TLS on the port: the certificate's private key (PEM)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--token-file", token_file, "serve only clients whose Hello carries the token in this file");
   CLI11_PARSE(app, argc, argv);
   options.limits.idle_timeout = std::chrono::milliseconds(std::int64_t(idle_seconds * 1000.0));
   options.limits.release_sent_pages = !keep_pages;
   options.handle_signals = true;
 
   auto log = [](const std::string& line) { std::fprintf(stderr, "dpserve: %s\n", line.c_str()); };
+  if (options.tls_cert.empty() != options.tls_key.empty()) {
+    std::fprintf(stderr, "dpserve: error: --tls-cert and --tls-key go together\n");
+    return 1;
+  }
+  if (!token_file.empty()) {
+    dp::Result<std::string> token = dp::protocol::read_token_file(token_file);
+    if (!token) {
+      std::fprintf(stderr, "dpserve: error: %s\n", token.error().describe().c_str());
+      return 1;
+    }
+    options.token = std::move(token.value());
+    if (options.tls_cert.empty()) log("warning: an access token without TLS travels in the clear");
+  }
   dp::Result<dp::server::Catalog> catalog =
       root.empty() ? dp::server::Catalog::builtin_teapot(cache, log) : dp::server::Catalog::open_root(root, log);
   if (!catalog) {
@@ -48,6 +68,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "dpserve: error: %s\n", s.error().describe().c_str());
     return 1;
   }
+  if (!options.tls_cert.empty()) log("TLS on " + server.address());
+  if (!options.token.empty()) log("an access token is required");
   std::printf("listening on %s\n", server.address().c_str());
   std::fflush(stdout);
   server.run();

@@ -1,5 +1,7 @@
 #include "request_handler.hpp"
 
+#include <dp/protocol/access_token.hpp>
+
 #include <algorithm>
 
 namespace dp::server {
@@ -28,6 +30,11 @@ void RequestHandler::hello(Session& session, const Hello& hello, Reply& reply) c
                       std::to_string(hello.version_minor) + ", this server " + std::to_string(k_protocol_major) +
                       "." + std::to_string(k_protocol_minor),
                   reply);
+  // Before anything of the catalog: a client without the token learns only that it needs one.
+  if (!token_.empty() && hello.token.empty())
+    return refuse(Refusal::unauthorized, "this server needs an access token (--token-file)", reply);
+  if (!token_.empty() && !token_matches(token_, hello.token))
+    return refuse(Refusal::unauthorized, "wrong access token", reply);
   // Pieces sized so that a whole Chunk frame fits the client's cap.
   session.piece_bytes = std::min<std::uint32_t>(limits_.max_piece_bytes,
                                                 hello.max_frame_bytes - std::uint32_t(k_chunk_fields_bytes));

@@ -27,7 +27,9 @@ SharedFrame make_frame(const protocol::Message& message);
 
 class RequestHandler {
 public:
-  RequestHandler(const Catalog& catalog, const Limits& limits) : catalog_(catalog), limits_(limits) {}
+  // token: the access token a Hello must carry (empty: none needed).
+  RequestHandler(const Catalog& catalog, const Limits& limits, std::string token = {})
+      : catalog_(catalog), limits_(limits), token_(std::move(token)) {}
 
   void handle(Session& session, const protocol::Message& message, Reply& reply) const;
   // The client sent a frame that does not decode: refuse it and end the session.
@@ -38,6 +40,7 @@ private:
   void open_model(Session& session, const protocol::OpenModel& open, Reply& reply) const;
   const Catalog& catalog_;
   const Limits& limits_;
+  std::string token_;
 };
 
 } // namespace dp::server

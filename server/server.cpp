@@ -3,6 +3,8 @@
 #include "connection.hpp"
 #include "connection_manager.hpp"
 #include "request_handler.hpp"
+#include "stream.hpp"
+#include "tls_context.hpp"
 
 #include <asio.hpp>
 
@@ -16,7 +18,7 @@ namespace dp::server {
 
 struct Server::Impl {
   Impl(const Catalog& catalog, ServerOptions opts)
-      : options(std::move(opts)), handler(catalog, options.limits), strand(asio::make_strand(io)),
+      : options(std::move(opts)), handler(catalog, options.limits, options.token), strand(asio::make_strand(io)),
         acceptor(strand), signals(strand), manager(strand, options.limits.max_sessions) {
     if (!options.log) options.log = [](const std::string& line) { std::fprintf(stderr, "dpserve: %s\n", line.c_str()); };
   }
@@ -25,8 +27,8 @@ struct Server::Impl {
     acceptor.async_accept(asio::make_strand(io), [this](std::error_code ec, asio::ip::tcp::socket socket) {
       if (!acceptor.is_open()) return;
       if (!ec)
-        manager.start(std::make_shared<Connection>(std::move(socket), ++sessions, manager, handler, options.limits,
-                                                   options.log));
+        manager.start(std::make_shared<Connection>(tls ? Stream(std::move(socket), *tls) : Stream(std::move(socket)),
+                                                   ++sessions, manager, handler, options.limits, options.log));
       else
         options.log("accept failed: " + ec.message());
       accept();
@@ -41,6 +43,7 @@ struct Server::Impl {
   }
 
   ServerOptions options;
+  std::shared_ptr<asio::ssl::context> tls; // set by listen() when the port takes TLS
   RequestHandler handler;
   asio::io_context io;
   asio::strand<asio::io_context::executor_type> strand; // acceptor, signals and manager
@@ -58,6 +61,13 @@ Server::~Server() = default;
 
 Status Server::listen() {
   Impl& s = *impl_;
+  if (s.options.tls_cert.empty() != s.options.tls_key.empty())
+    return make_error(ErrorCode::invalid_argument, "TLS needs both a certificate and a key");
+  if (!s.options.tls_cert.empty()) {
+    Result<std::shared_ptr<asio::ssl::context>> tls = make_tls_context(s.options.tls_cert, s.options.tls_key);
+    if (!tls) return tls.error();
+    s.tls = std::move(tls.value());
+  }
   std::error_code ec;
   const asio::ip::address address = asio::ip::make_address(s.options.bind, ec);
   if (ec) return make_error(ErrorCode::invalid_argument, "bind address '" + s.options.bind + "': " + ec.message());

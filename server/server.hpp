@@ -1,4 +1,4 @@
-// The dpstream server: accepts TCP connections and serves the catalog's
+// The dpstream server: accepts TCP connections (plain, or TLS on the whole port) and serves the catalog's
 // models to each on a pool of threads. Stops on stop() or, when asked to
 // handle them, on SIGINT / SIGTERM: no new connections, every session told
 // and closed, then run() returns.
@@ -22,6 +22,9 @@ struct ServerOptions {
   int threads = 2;
   Limits limits;
   bool handle_signals = false;
+  // TLS on the port when both are set (PEM files, see tls_context.hpp); listen() loads them.
+  std::string tls_cert, tls_key;
+  std::string token; // the access token every Hello must carry (empty: none); never logged
   std::function<void(const std::string&)> log; // one line per call, no newline; default: stderr
 };
 

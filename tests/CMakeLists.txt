@@ -52,6 +52,9 @@ target_link_libraries(dp_stream_tests PRIVATE dp_server dp_net dp_builder GTest:
 gtest_discover_tests(dp_stream_tests PROPERTIES LABELS stream TIMEOUT 60 DISCOVERY_TIMEOUT 60)
 add_test(NAME stream.dpserve COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stream/test_dpserve.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(stream.dpserve PROPERTIES LABELS stream TIMEOUT 300)
+# TLS and access tokens: dpserve with a test CA's certificate, refusals named.
+add_test(NAME stream.access COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stream/test_access.sh ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties(stream.access PROPERTIES LABELS stream TIMEOUT 300)
 add_test(NAME stream.view COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stream/test_view_stream.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(stream.view PROPERTIES LABELS stream TIMEOUT 300)
 # The window under an Xvfb the test starts: streamed pictures, keys, title.

@@ -12,6 +12,7 @@
 #include <dp/codec.hpp>
 #include <dp/mesh_io.hpp>
 #include <dp/model_io.hpp>
+#include <dp/net/access.hpp>
 #include <dp/net/endpoint.hpp>
 #include <dp/net/receiver.hpp>
 #include <dp/render/frame_timing.hpp>
@@ -71,11 +72,11 @@ std::optional<glm::dvec3> parse_vec3(const std::string& text) {
 struct Options {
   std::string store, model, out, stats, normals_out, size = "800x600", shading = "dp", light = "both";
   std::string eye, target, up = "z", view = "three-quarter", light_position;
-  std::string connect, progress_dir;
+  std::string connect, progress_dir, ca, token_file;
   double fov = 40.0, timeout = 60.0;
   int frames = 1, maps = 256, map_size = 32, reference_grid = 96, chunks_per_frame = 0;
   float shininess = 32.0f;
-  bool headless = false, moving_light = false, reconnect = false, until_complete = false;
+  bool headless = false, moving_light = false, reconnect = false, until_complete = false, tls = false;
   bool frames_given = false;
   // Derived by validate().
   int width = 0, height = 0;
@@ -91,6 +92,10 @@ void add_options(CLI::App& app, Options& o) {
                  "with --connect: the served model's name (it need not exist locally); otherwise the model for "
                  "the reference path (built-in name or .bpt/.obj; default: the store's model)");
   app.add_flag("--reconnect", o.reconnect, "with --connect: retry a lost connection with backoff");
+  app.add_flag("--tls", o.tls, "with --connect: TLS, verifying the server's certificate and host name");
+  app.add_option("--ca", o.ca, "with --tls: trust the certificates in this PEM file (default: the system's)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--token-file", o.token_file, "with --connect: send the access token in this file");
   app.add_option("--timeout", o.timeout, "with --connect: give up after this many seconds (headless) or "
                                          "on connecting (window)")
       ->capture_default_str()->check(CLI::Range(0.1, 86400.0));
@@ -149,6 +154,7 @@ void validate(Options& o) {
   if (o.headless && o.out.empty() && o.stats.empty() && o.normals_out.empty() && o.progress_dir.empty())
     fail("--headless needs --out, --stats, --normals-out or --progress-dir");
   if (o.until_complete && !o.streaming()) fail("--until-complete needs --connect");
+  if ((o.tls || !o.token_file.empty()) && !o.streaming()) fail("--tls and --token-file need --connect");
   if (!parse_up_axis(o.up) && !parse_vec3(o.up)) fail("--up must be x, y, z or three finite numbers x,y,z, got '" + o.up + "'");
   if (!o.progress_dir.empty()) {
     std::error_code ec;
@@ -182,6 +188,7 @@ public:
     ro.model = o.model;
     ro.agent = "dpview";
     ro.reconnect = o.reconnect;
+    if (Status s = net::set_access(ro, o.tls, o.ca, o.token_file); !s) fail(s.error().describe());
     receiver_ = std::make_unique<net::Receiver>(ro);
     receiver_->start();
     while (!(info_ = receiver_->model_info())) {

@@ -1,11 +1,12 @@
 # dp_net: the client's network receiver, no GL. dpfetch: a headless client
 # that streams a model with it and can write what it received as a store.
-add_library(dp_net STATIC src/endpoint.cpp src/receiver.cpp src/view_spec.cpp)
+add_library(dp_net STATIC src/access.cpp src/endpoint.cpp src/receiver.cpp src/view_spec.cpp)
 add_library(dp::net ALIAS dp_net)
 set_target_properties(dp_net PROPERTIES EXPORT_NAME net)
 target_include_directories(dp_net PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(dp_net PUBLIC dp_protocol dp_codec PRIVATE asio)
+find_package(OpenSSL REQUIRED) # TLS through Asio's SSL support
+target_link_libraries(dp_net PUBLIC dp_protocol dp_codec PRIVATE asio OpenSSL::SSL)
 install(DIRECTORY include/dp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
 add_executable(dpfetch dpfetch.cpp)

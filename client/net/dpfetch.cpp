@@ -2,6 +2,7 @@
 // and can write what it received as a local store (the same bytes as the
 // server's, when complete). With --clients N it runs N sessions at once and
 // reports the aggregate throughput.
+#include <dp/net/access.hpp>
 #include <dp/net/endpoint.hpp>
 #include <dp/net/receiver.hpp>
 #include <dp/net/view_spec.hpp>
@@ -50,9 +51,9 @@ int main(int argc, char** argv) {
   CLI::App app{"Stream a model from a dpserve (no GL). Views are sent in order, each once the server has sent\n"
                "everything the previous one needs; the last one also asks for the rest of the model, unless\n"
                "--visible-only. Exit status: 0 done, 1 error, 2 timeout."};
-  std::string endpoint, model, out_path, stats_path, viewport = "800x600", up = "z";
+  std::string endpoint, model, out_path, stats_path, viewport = "800x600", up = "z", ca_file, token_file;
   std::vector<std::string> view_specs;
-  bool visible_only = false, reconnect = false, quiet = false;
+  bool visible_only = false, reconnect = false, quiet = false, tls = false;
   double timeout_seconds = 60.0;
   int clients = 1;
   app.add_option("HOST:PORT", endpoint, "the server")->required();
@@ -68,12 +69,20 @@ int main(int argc, char** argv) {
   app.add_option("--clients", clients, "concurrent sessions (throughput measurement)")
       ->capture_default_str()->check(CLI::Range(1, 1024));
   app.add_option("--stats", stats_path, "write timings and byte counts as JSON");
+  app.add_flag("--tls", tls, "connect with TLS, verifying the server's certificate and host name");
+  app.add_option("--ca", ca_file, "with --tls: trust the certificates in this PEM file (default: the system's)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--token-file", token_file, "send the access token in this file");
   app.add_flag("-q,--quiet", quiet, "no summary on stderr");
   CLI11_PARSE(app, argc, argv);
 
   dp::net::ReceiverOptions options;
   if (!dp::net::parse_endpoint(endpoint, options.host, options.port)) {
     std::fprintf(stderr, "dpfetch: error: '%s' is not HOST:PORT\n", endpoint.c_str());
+    return 1;
+  }
+  if (dp::Status s = dp::net::set_access(options, tls, ca_file, token_file); !s) {
+    std::fprintf(stderr, "dpfetch: error: %s\n", s.error().describe().c_str());
     return 1;
   }
   unsigned width = 0, height = 0;

@@ -34,6 +34,7 @@ public:
   void put_vec3(const glm::vec3& v) {
     for (int k = 0; k < 3; ++k) w_.put(v[k]);
   }
+  void put_bytes(std::span<const std::uint8_t> bytes) { w_.put_bytes(bytes); }
   void put_ids(const std::vector<std::uint32_t>& ids) {
     w_.put(std::uint32_t(ids.size()));
     for (std::uint32_t id : ids) w_.put(id);
@@ -124,6 +125,8 @@ void encode_payload(const Hello& m, PayloadWriter& w) {
   w.put(m.version_minor);
   w.put(m.max_frame_bytes);
   w.put_string(m.agent, k_max_text_bytes);
+  if (m.version_major == k_protocol_major) w.put_string(m.token, k_max_token_bytes);
+  else w.put_bytes(m.other_version_fields);
 }
 void encode_payload(const Welcome& m, PayloadWriter& w) {
   w.put(m.version_major);
@@ -213,6 +216,13 @@ Result<Message> decode_hello(PayloadReader& r) {
   Hello m;
   get_version_and_frame_cap(r, m);
   r.get_string(m.agent, k_max_text_bytes, "agent");
+  if (r.failed()) return r.finish(std::move(m));
+  if (m.version_major == k_protocol_major) {
+    r.get_string(m.token, k_max_token_bytes, "token");
+  } else {
+    const std::span<const std::uint8_t> rest = r.rest();
+    m.other_version_fields.assign(rest.begin(), rest.end());
+  }
   return r.finish(std::move(m));
 }
 
@@ -425,6 +435,8 @@ const char* refusal_name(Refusal code) {
   case Refusal::idle_timeout: return "idle_timeout";
   case Refusal::shutting_down: return "shutting_down";
   case Refusal::internal: return "internal";
+  case Refusal::unauthorized: return "unauthorized";
+  case Refusal::tls_required: return "tls_required";
   }
   return "unknown";
 }

@@ -175,7 +175,7 @@ void session_seed(const std::filesystem::path& dir, const std::string& name,
 
 void session_seeds(const std::filesystem::path& dir) {
   using namespace dp::protocol;
-  const Hello hello{k_protocol_major, k_protocol_minor, 1u << 16, "seed"};
+  const Hello hello{k_protocol_major, k_protocol_minor, 1u << 16, "seed", "", {}};
   View front;
   front.sequence = 1;
   front.viewport_width = front.viewport_height = 256;
@@ -187,9 +187,13 @@ void session_seeds(const std::filesystem::path& dir) {
   session_seed(dir, "views_and_cancel", {hello, OpenModel{"nothing", {}}, OpenModel{"sphere8", {0, 3}}, front,
                                          Cancel{{2}}, Cancel{{}}, prefetch, ListModels{}});
   session_seed(dir, "before_hello", {ListModels{}, hello});
-  session_seed(dir, "bad_version", {Hello{k_protocol_major + 1, 0, 1u << 16, "future"}});
+  session_seed(dir, "bad_version", {Hello{k_protocol_major + 1, 0, 1u << 16, "future", "", {}}});
   session_seed(dir, "view_before_open", {hello, front});
   session_seed(dir, "open_twice", {hello, OpenModel{"sphere8", {}}, OpenModel{"sphere8", {}}});
+  // A token this server (none needed) ignores, and a Hello of the previous major version.
+  session_seed(dir, "hello_with_token", {Hello{k_protocol_major, k_protocol_minor, 1u << 16, "seed", "a-T0ken", {}},
+                                         OpenModel{"sphere8", {}}, prefetch, Bye{"done"}});
+  session_seed(dir, "previous_version", {Hello{k_protocol_major - 1, 0, 1u << 16, "old", "", {}}, ListModels{}});
 }
 
 } // namespace

@@ -80,7 +80,7 @@ private:
 class RunningServer {
 public:
   explicit RunningServer(server::Limits limits = {}, std::uint16_t port = 0, int threads = 2,
-                         const std::string& store_path = teapot_store_path()) {
+                         const std::string& store_path = teapot_store_path(), const std::string& token = {}) {
     std::vector<std::pair<std::string, Store>> stores;
     stores.emplace_back(store_path, Store::open(store_path).value());
     catalog_ = std::make_unique<server::Catalog>(
@@ -89,6 +89,7 @@ public:
     options.port = port;
     options.threads = threads;
     options.limits = limits;
+    options.token = token;
     options.log = [this](const std::string& l) { log.add(l); };
     server_ = std::make_unique<server::Server>(*catalog_, options);
     const Status s = server_->listen();

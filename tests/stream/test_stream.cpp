@@ -100,7 +100,7 @@ private:
   std::vector<std::uint8_t> buffer_;
 };
 
-protocol::Hello hello() { return protocol::Hello{protocol::k_protocol_major, 0, 1u << 20, "raw"}; }
+protocol::Hello hello() { return protocol::Hello{protocol::k_protocol_major, 0, 1u << 20, "raw", "", {}}; }
 
 View view_of(const std::string& spec, const StoreHeader& header, std::uint32_t sequence, bool prefetch) {
   View v = net::view_for_spec(spec, header, 800, 600).value();
@@ -325,7 +325,7 @@ TEST(Stream, AnotherMajorVersionGetsAnErrorItCanPrint) {
   RunningServer server;
   for (std::uint16_t major : {std::uint16_t(protocol::k_protocol_major + 1), std::uint16_t(protocol::k_protocol_major - 1)}) {
     RawClient c(server.port());
-    c.send(protocol::Hello{major, 0, 1u << 20, "other"});
+    c.send(protocol::Hello{major, 0, 1u << 20, "other", "", {}});
     const std::optional<protocol::Message> m = c.read_message();
     ASSERT_TRUE(m && std::holds_alternative<protocol::ErrorMessage>(*m)) << major;
     EXPECT_EQ(std::get<protocol::ErrorMessage>(*m).code, protocol::Refusal::unsupported_version);
@@ -333,6 +333,45 @@ TEST(Stream, AnotherMajorVersionGetsAnErrorItCanPrint) {
               std::string::npos);
     EXPECT_TRUE(c.closed_by_peer());
   }
+}
+
+// A server with an access token answers a Hello without it, or with another,
+// by an Error naming the refusal and nothing else: no Welcome, no model name,
+// no ModelInfo, however much the client pipelined after its Hello.
+TEST(Stream, WithoutTheRightTokenNothingOfTheCatalog) {
+  RunningServer server({}, 0, 2, teapot_store_path(), "right-T0ken");
+  for (const std::string& token : {std::string(), std::string("wrong-T0ken"), std::string("right-T0ke")}) {
+    RawClient c(server.port());
+    c.send(protocol::Hello{protocol::k_protocol_major, 0, 1u << 20, "raw", token, {}});
+    c.send(protocol::ListModels{});
+    c.send(protocol::OpenModel{"teapot", {}});
+    const std::optional<protocol::Message> m = c.read_message();
+    ASSERT_TRUE(m && std::holds_alternative<protocol::ErrorMessage>(*m)) << token;
+    const protocol::ErrorMessage& e = std::get<protocol::ErrorMessage>(*m);
+    EXPECT_EQ(e.code, protocol::Refusal::unauthorized);
+    EXPECT_NE(e.text.find(token.empty() ? "needs an access token" : "wrong access token"), std::string::npos) << e.text;
+    EXPECT_FALSE(c.read_message().has_value()) << "a frame after the refusal";
+  }
+  RawClient right(server.port());
+  right.send(protocol::Hello{protocol::k_protocol_major, 0, 1u << 20, "raw", "right-T0ken", {}});
+  right.send(protocol::ListModels{});
+  ASSERT_TRUE(std::holds_alternative<protocol::Welcome>(*right.read_message()));
+  const std::optional<protocol::Message> list = right.read_message();
+  ASSERT_TRUE(list && std::holds_alternative<protocol::ModelList>(*list));
+  right.close();
+
+  net::ReceiverOptions with = receiver_options(server.port());
+  with.token = "right-T0ken";
+  EXPECT_EQ(fetch_all(server.port(), with).size(), 32u);
+  net::ReceiverOptions without = receiver_options(server.port());
+  net::Receiver r(without);
+  r.start();
+  ASSERT_TRUE(wait_until([&] { return r.state() == net::ReceiverState::failed; }));
+  EXPECT_NE(r.error().find("unauthorized"), std::string::npos) << r.error();
+  EXPECT_FALSE(r.model_info().has_value());
+  const std::string log = server.log.joined();
+  EXPECT_EQ(log.find("T0ken"), std::string::npos) << log;
+  EXPECT_GE(server.log.count_containing("unauthorized"), 4u) << log;
 }
 
 TEST(Stream, MessagesOutOfOrderAreRefused) {

@@ -4,6 +4,7 @@
 #include <dp/bytes.hpp>
 #include <dp/codec.hpp>
 #include <dp/codec_raw.hpp>
+#include <dp/protocol/access_token.hpp>
 #include <dp/protocol/frame.hpp>
 #include <dp/protocol/messages.hpp>
 
@@ -71,7 +72,7 @@ View sample_view() {
 
 std::vector<Message> one_of_each(const std::vector<std::uint8_t>& piece) {
   return {
-      Hello{1, 3, 1u << 24, "dpfetch/test"},
+      Hello{1, 3, 1u << 24, "dpfetch/test", "", {}},
       Welcome{1, 0, 1u << 20, 256 * 1024, "dpserve"},
       ListModels{},
       ModelList{{{"teapot", 0, 156800, 32, 9721600}, {"sphere8", 0, 1000, 8, 62000}}},
@@ -303,12 +304,80 @@ TEST(Protocol, ViewFieldsOutOfRangeAreNamed) {
 }
 
 TEST(Protocol, HandshakeFieldsOutOfRangeAreNamed) {
-  EXPECT_EQ(decode_error_code(encode(Hello{1, 0, k_min_frame_cap - 1, "x"})), ErrorCode::out_of_range);
+  EXPECT_EQ(decode_error_code(encode(Hello{1, 0, k_min_frame_cap - 1, "x", "", {}})), ErrorCode::out_of_range);
   EXPECT_EQ(decode_error_code(encode(Welcome{1, 0, k_min_frame_cap, 0, "x"})), ErrorCode::out_of_range);
   // Another major version still decodes: refusing it is the peer's decision, with an Error it can print.
-  Result<Message> hello = decode_bytes(encode(Hello{k_protocol_major + 1, 0, k_min_frame_cap, "future"}));
+  Result<Message> hello = decode_bytes(encode(Hello{k_protocol_major + 1, 0, k_min_frame_cap, "future", "", {}}));
   ASSERT_TRUE(hello.ok());
   EXPECT_EQ(std::get<Hello>(hello.value()).version_major, k_protocol_major + 1);
+}
+
+TEST(Protocol, HelloCarriesTheTokenOnlyInThisMajorVersion) {
+  Hello with_token{k_protocol_major, 0, k_min_frame_cap, "x", "tok", {}};
+  Result<Message> m = decode_bytes(encode(with_token));
+  ASSERT_TRUE(m.ok());
+  EXPECT_EQ(std::get<Hello>(m.value()).token, "tok");
+  // A token over the limit is refused by name, not cut (an encoder cuts; a hand-made payload).
+  const std::vector<std::uint8_t> no_token = encode(Hello{k_protocol_major, 0, k_min_frame_cap, "x", "", {}});
+  std::vector<std::uint8_t> payload(payload_of(no_token).begin(), payload_of(no_token).end());
+  payload.resize(payload.size() - 2);
+  const std::uint16_t long_n = std::uint16_t(k_max_token_bytes + 1);
+  payload.push_back(std::uint8_t(long_n & 0xff));
+  payload.push_back(std::uint8_t(long_n >> 8));
+  payload.insert(payload.end(), long_n, 'a');
+  EXPECT_EQ(decode_error_code(frame_of(MessageType::hello, payload)), ErrorCode::too_large);
+  // A 4.0 Hello without its token field (a 3.0 client's layout) is truncated...
+  std::vector<std::uint8_t> old(payload_of(no_token).begin(), payload_of(no_token).end());
+  old.resize(old.size() - 2);
+  EXPECT_EQ(decode_error_code(frame_of(MessageType::hello, old)), ErrorCode::truncated);
+  // ...while a 3.0 Hello decodes, so the server can refuse it by its version.
+  Result<Message> v3 = decode_bytes(encode(Hello{3, 0, k_min_frame_cap, "old", "", {}}));
+  ASSERT_TRUE(v3.ok());
+  EXPECT_EQ(std::get<Hello>(v3.value()).version_major, 3);
+  // A later major's fields after the agent are kept as they came, whatever they are.
+  Hello future{k_protocol_major + 1, 0, k_min_frame_cap, "future", "", {1, 2, 3, 4, 5}};
+  Result<Message> f = decode_bytes(encode(future));
+  ASSERT_TRUE(f.ok());
+  EXPECT_EQ(std::get<Hello>(f.value()), future);
+}
+
+TEST(Protocol, TokensCompareWholly) {
+  EXPECT_TRUE(token_matches("abc123", "abc123"));
+  EXPECT_FALSE(token_matches("abc123", "abc124"));
+  EXPECT_FALSE(token_matches("abc123", "Abc123"));
+  EXPECT_FALSE(token_matches("abc123", "abc12"));
+  EXPECT_FALSE(token_matches("abc123", "abc1234"));
+  EXPECT_FALSE(token_matches("abc123", ""));
+  EXPECT_FALSE(token_matches("abc", std::string_view("abc\0", 4)));
+}
+
+TEST(Protocol, TokenFilesAreCheckedAndNeverQuoted) {
+  const std::string dir = ::testing::TempDir();
+  auto token_of = [&](const std::string& name, const std::string& content) {
+    const std::string path = dir + "/" + name;
+    FILE* f = std::fopen(path.c_str(), "wb");
+    std::fwrite(content.data(), 1, content.size(), f);
+    std::fclose(f);
+    return read_token_file(path);
+  };
+  Result<std::string> plain = token_of("t1", "Zm9vYmFy-secret\n");
+  ASSERT_TRUE(plain.ok());
+  EXPECT_EQ(plain.value(), "Zm9vYmFy-secret");
+  Result<std::string> crlf = token_of("t2", "Zm9vYmFy-secret\r\nsecond line");
+  ASSERT_TRUE(crlf.ok());
+  EXPECT_EQ(crlf.value(), "Zm9vYmFy-secret");
+  for (const std::string& bad : {std::string("\n"), std::string(""), std::string("has space-secret"),
+                                 std::string(k_max_token_bytes + 1, 'k')}) {
+    Result<std::string> r = token_of("t3", bad);
+    ASSERT_FALSE(r.ok());
+    EXPECT_EQ(r.error().code, ErrorCode::invalid_argument);
+    EXPECT_EQ(r.error().message.find("secret"), std::string::npos) << r.error().message;
+    EXPECT_EQ(r.error().message.find("kkkk"), std::string::npos) << r.error().message;
+  }
+  EXPECT_TRUE(token_of("t4", std::string(k_max_token_bytes, 'k')).ok());
+  Result<std::string> missing = read_token_file(dir + "/no-such-token");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.error().code, ErrorCode::io);
 }
 
 TEST(Protocol, ModelInfoFieldsOutOfRangeAreNamed) {
@@ -395,7 +464,7 @@ TEST(Protocol, AssemblerRefusesGarbageAfterGoodFrames) {
 }
 
 TEST(Protocol, RefusalsHaveNames) {
-  for (std::uint16_t c = 1; c <= 8; ++c) EXPECT_STRNE(refusal_name(Refusal(c)), "unknown") << c;
+  for (std::uint16_t c = 1; c <= 10; ++c) EXPECT_STRNE(refusal_name(Refusal(c)), "unknown") << c;
   EXPECT_STREQ(refusal_name(Refusal(999)), "unknown");
   for (std::uint8_t t = 1; t <= k_max_message_type; ++t) EXPECT_STRNE(message_type_name(MessageType(t)), "unknown");
 }

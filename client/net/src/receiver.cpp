@@ -4,6 +4,10 @@
 #include <dp/parallel.hpp>
 
 #include <asio.hpp>
+#include <asio/ssl.hpp>
+
+#include <openssl/ssl.h>
+#include <openssl/x509v3.h>
 
 #include <deque>
 #include <mutex>
@@ -35,7 +39,24 @@ struct Receiver::Impl {
   // How a connection ended: whether trying again can help.
   enum class Loss { retry, fatal };
 
+  // The TLS settings, once: trusted certificates, TLS 1.2 or later.
+  Status make_tls_context() {
+    tls_context.emplace(asio::ssl::context::tls_client);
+    SSL_CTX_set_min_proto_version(tls_context->native_handle(), TLS1_2_VERSION);
+    std::error_code ec;
+    if (options.ca_file.empty()) tls_context->set_default_verify_paths(ec);
+    else tls_context->load_verify_file(options.ca_file, ec);
+    if (ec)
+      return make_error(ErrorCode::io, "cannot load the trusted certificates" +
+                                           (options.ca_file.empty() ? std::string() : " " + options.ca_file) + ": " +
+                                           ec.message());
+    tls_context->set_verify_mode(asio::ssl::verify_peer);
+    return {};
+  }
+
   void connect() {
+    if (options.tls && !tls_context)
+      if (Status s = make_tls_context(); !s) return lose(Loss::fatal, s.error().message);
     owner.state_ = ReceiverState::connecting;
     owner.queue_.notify();
     const std::uint64_t gen = ++generation;
@@ -50,9 +71,49 @@ struct Receiver::Impl {
                              asio::async_connect(socket, endpoints, [this, gen](std::error_code ec, const auto&) {
                                if (gen != generation) return;
                                if (ec) return lose(Loss::retry, "cannot connect: " + ec.message());
+                               if (options.tls) return handshake(gen);
                                connected();
                              });
                            });
+  }
+
+  // Verifies the certificate's chain and that it names the host (an IP
+  // address or a DNS name, as given); SNI carries the name.
+  void handshake(std::uint64_t gen) {
+    tls = std::make_shared<TlsStream>(socket, *tls_context);
+    SSL* ssl = tls->native_handle();
+    std::error_code not_ip;
+    asio::ip::make_address(options.host, not_ip);
+    if (not_ip) {
+      SSL_set_tlsext_host_name(ssl, options.host.c_str());
+      SSL_set1_host(ssl, options.host.c_str());
+    } else {
+      X509_VERIFY_PARAM_set1_ip_asc(SSL_get0_param(ssl), options.host.c_str());
+    }
+    tls->async_handshake(asio::ssl::stream_base::client, [this, gen, hold = tls](std::error_code ec) {
+      if (gen != generation) return;
+      if (!ec) return connected();
+      std::string why = "TLS handshake with " + options.host + ":" + std::to_string(options.port) + " failed: " +
+                        ec.message();
+      const long verify = SSL_get_verify_result(hold->native_handle());
+      if (verify != X509_V_OK) why += " (" + std::string(X509_verify_cert_error_string(verify)) + ")";
+      // A certificate not trusted, or a peer that does not speak TLS, stays so: no retry.
+      lose(ec.category() == asio::error::get_ssl_category() ? Loss::fatal : Loss::retry, why);
+    });
+  }
+
+  // Reads and writes through TLS when the session has it.
+  template <class Handler>
+  void async_read_some(asio::mutable_buffer buffer, Handler&& handler) {
+    if (tls) return tls->async_read_some(buffer, [hold = tls, h = std::forward<Handler>(handler)](
+                                                     std::error_code ec, std::size_t n) mutable { h(ec, n); });
+    socket.async_read_some(buffer, std::forward<Handler>(handler));
+  }
+  template <class Handler>
+  void async_write(asio::const_buffer buffer, Handler&& handler) {
+    if (tls) return asio::async_write(*tls, buffer, [hold = tls, h = std::forward<Handler>(handler)](
+                                                        std::error_code ec, std::size_t n) mutable { h(ec, n); });
+    asio::async_write(socket, buffer, std::forward<Handler>(handler));
   }
 
   void connected() {
@@ -64,16 +125,17 @@ struct Receiver::Impl {
       ++stats.connections;
     }
     reader = FrameAssembler(options.max_frame_bytes, 256 * 1024);
-    send(Hello{k_protocol_major, k_protocol_minor, options.max_frame_bytes, options.agent});
+    send(Hello{k_protocol_major, k_protocol_minor, options.max_frame_bytes, options.agent, options.token, {}});
     read(generation);
   }
 
   void read(std::uint64_t gen) {
     const std::span<std::uint8_t> space = reader.writable();
-    socket.async_read_some(asio::buffer(space.data(), space.size()), [this, gen](std::error_code ec, std::size_t n) {
+    async_read_some(asio::buffer(space.data(), space.size()), [this, gen](std::error_code ec, std::size_t n) {
       if (gen != generation) return;
-      if (ec) return lose(Loss::retry, ec == asio::error::eof ? "the server closed the connection"
-                                                              : "read error: " + ec.message());
+      if (ec) return lose(Loss::retry, ec == asio::error::eof || ec == asio::ssl::error::stream_truncated
+                                           ? "the server closed the connection"
+                                           : "read error: " + ec.message());
       {
         std::lock_guard lock(mutex);
         stats.bytes_received += n;
@@ -104,7 +166,7 @@ struct Receiver::Impl {
       return;
     }
     writing = true;
-    asio::async_write(socket, asio::buffer(writes.front()), [this, gen](std::error_code ec, std::size_t) {
+    async_write(asio::buffer(writes.front()), [this, gen](std::error_code ec, std::size_t) {
       if (gen != generation) return; // close_socket() already reset the queue
       writing = false;
       if (ec) return lose(Loss::retry, "write error: " + ec.message());
@@ -258,6 +320,7 @@ struct Receiver::Impl {
     std::error_code ignored;
     socket.shutdown(asio::ip::tcp::socket::shutdown_both, ignored);
     socket.close(ignored);
+    tls.reset(); // pending TLS operations hold it until they complete
     resolver.cancel();
     writes.clear();
     writing = false;
@@ -299,6 +362,9 @@ struct Receiver::Impl {
   asio::io_context io;
   asio::ip::tcp::resolver resolver{io};
   asio::ip::tcp::socket socket{io};
+  using TlsStream = asio::ssl::stream<asio::ip::tcp::socket&>;
+  std::optional<asio::ssl::context> tls_context;
+  std::shared_ptr<TlsStream> tls; // this connection's TLS over socket, when options.tls
   asio::steady_timer timer{io}; // connect timeout, then reconnect backoff
   std::thread thread;
   Clock::time_point started;

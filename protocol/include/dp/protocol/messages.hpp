@@ -1,11 +1,17 @@
-// The dpstream wire messages (protocol 2.0) and their payload encodings.
-// 2.0 adds the store origin to ModelInfo (a 1.x peer would misread it, hence
-// the major bump) and says the View camera is in the model's frame.
+// The dpstream wire messages (protocol 4.0) and their payload encodings.
+// 2.0 added the store origin to ModelInfo (a 1.x peer would misread it, hence
+// the major bump) and says the View camera is in the model's frame; 3.0 the
+// node hierarchy's fields in ModelInfo; 4.0 the access token in Hello (a 3.x
+// server refuses a 4.0 Hello as a bad frame, its decoder taking the token for
+// bytes after the last field; from 4.0 on a Hello of another major version is
+// read up to its agent, so later versions get unsupported_version).
 // Pure functions: encode() builds a whole frame, decode_message() checks every
 // field of a frame's payload and names what is wrong.
 //
 // A session, client to server:
-//   Hello            -> Welcome, or Error(unsupported_version) and close
+//   Hello            -> Welcome, or Error(unsupported_version or unauthorized) and close;
+//                       a server with an access token answers nothing else
+//                       (no model name, no ModelInfo) until a Hello carries it
 //   ListModels       -> ModelList
 //   OpenModel        -> ModelInfo (the chunk table, no payloads), or Error(unknown_model)
 //   View             -> Chunk pieces, most useful first; ViewDone when every chunk
@@ -15,8 +21,9 @@
 // Chunk payloads travel in pieces of at most Welcome::max_piece_bytes, the
 // pieces of one chunk consecutive and in order; `chunk` is the chunk's index in
 // the ModelInfo table. Strings are u16 length + bytes; lists u32 count + items.
-// The frame header, Hello, Welcome and Error layouts are frozen across protocol
-// versions, so any two peers can tell each other that versions do not match.
+// The frame header, Welcome and Error layouts, and Hello's fields up to its
+// agent, are frozen across protocol versions, so any two peers can tell each
+// other that versions do not match.
 #pragma once
 
 #include <dp/camera.hpp>
@@ -32,17 +39,24 @@
 
 namespace dp::protocol {
 
-inline constexpr std::uint16_t k_protocol_major = 3;
+inline constexpr std::uint16_t k_protocol_major = 4;
 inline constexpr std::uint16_t k_protocol_minor = 0;
 inline constexpr std::size_t k_max_text_bytes = 1024;       // agent names, error texts, reasons
 inline constexpr std::uint32_t k_min_frame_cap = 4096;      // the least max_frame_bytes a peer may announce
 inline constexpr std::uint32_t k_max_viewport_pixels = 65536; // per side
+inline constexpr std::size_t k_max_token_bytes = 256;       // Hello's access token
 
 struct Hello {
   std::uint16_t version_major = k_protocol_major;
   std::uint16_t version_minor = k_protocol_minor;
   std::uint32_t max_frame_bytes = 0; // largest payload the client accepts (>= k_min_frame_cap)
   std::string agent;
+  // The access token (empty: none), compared by the server in constant time;
+  // carried only in a Hello of this major version. Never logged.
+  std::string token;
+  // What follows the agent in a Hello of another major version, kept as it
+  // came (the server only refuses that Hello, by its version).
+  std::vector<std::uint8_t> other_version_fields;
   friend bool operator==(const Hello&, const Hello&) = default;
 };
 
@@ -133,6 +147,8 @@ enum class Refusal : std::uint16_t {
   idle_timeout = 6,
   shutting_down = 7,
   internal = 8,
+  unauthorized = 9, // the server wants an access token: none, or not the right one
+  tls_required = 10, // a plain client on a TLS port (sent in the clear, before any TLS)
 };
 const char* refusal_name(Refusal code);
 

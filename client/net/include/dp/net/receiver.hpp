@@ -3,6 +3,8 @@
 // pieces, verifies each chunk against the ModelInfo checksum, decodes it and
 // queues it for the render loop. With reconnect on, a lost connection is
 // retried with exponential backoff and asks only for the chunks still missing.
+// With tls on, the connection is TLS, the server's certificate verified
+// against ca_file (or the system's trust store) and for the host name.
 #pragma once
 
 #include <dp/net/chunk_queue.hpp>
@@ -29,6 +31,9 @@ struct ReceiverOptions {
   int max_reconnects = 8; // consecutive failed attempts before giving up
   std::chrono::milliseconds backoff_initial{100}, backoff_max{3000};
   std::chrono::milliseconds connect_timeout{5000};
+  bool tls = false;
+  std::string ca_file; // with tls: PEM certificates to trust; empty: the system's
+  std::string token;   // access token sent in Hello (empty: none); never logged
 };
 
 enum class ReceiverState {
