@@ -55,6 +55,9 @@ set_tests_properties(stream.dpserve PROPERTIES LABELS stream TIMEOUT 300)
 # TLS and access tokens: dpserve with a test CA's certificate, refusals named.
 add_test(NAME stream.access COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stream/test_access.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(stream.access PROPERTIES LABELS stream TIMEOUT 300)
+# dpserve replicas behind nginx's TCP load balancer (the test starts nginx itself).
+add_test(NAME stream.replicas COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stream/test_replicas.sh ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties(stream.replicas PROPERTIES LABELS stream TIMEOUT 300)
 add_test(NAME stream.view COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stream/test_view_stream.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(stream.view PROPERTIES LABELS stream TIMEOUT 300)
 # The window under an Xvfb the test starts: streamed pictures, keys, title.
