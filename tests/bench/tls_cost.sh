@@ -20,17 +20,13 @@ cleanup() {
 }
 trap cleanup EXIT
 . "$(dirname "$0")/../../scripts/lib/dpserve.sh"
+. "$(dirname "$0")/../lib/tls.sh"
 DP_SERVER_LIFETIME=0 # the servers' own /proc entries are read
 ticks=$(getconf CLK_TCK)
 cpu_ticks() { sed 's/^.*) //' "/proc/$1/stat" | awk '{print $12 + $13}'; }
 median() { sort -g | awk '{a[NR] = $1} END {print (NR % 2) ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2}'; }
 
-ec=(-newkey ec -pkeyopt ec_paramgen_curve:prime256v1 -nodes)
-openssl req -x509 "${ec[@]}" -keyout "$tmp/ca.key" -out "$tmp/ca.pem" -days 2 -subj "/CN=bench CA" 2> /dev/null
-openssl req "${ec[@]}" -keyout "$tmp/server.key" -out "$tmp/server.csr" -subj "/CN=dpserve" 2> /dev/null
-printf 'subjectAltName=IP:127.0.0.1\n' > "$tmp/san.cnf"
-openssl x509 -req -in "$tmp/server.csr" -CA "$tmp/ca.pem" -CAkey "$tmp/ca.key" -CAcreateserial \
-  -out "$tmp/server.pem" -days 2 -extfile "$tmp/san.cnf" 2> /dev/null
+make_test_certs "$tmp"
 echo "bench-token-0123456789" > "$tmp/token"
 mkdir -p "$tmp/root"
 "$bin/dpbuild" teapot -o "$tmp/root/teapot.dps" --codec raw --no-simplify -q

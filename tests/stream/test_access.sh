@@ -12,6 +12,7 @@ bin=$1
 tmp=$(mktemp -d)
 . "$(dirname "$0")/../../scripts/lib/dpserve.sh"
 . "$(dirname "$0")/../lib/check.sh"
+. "$(dirname "$0")/../lib/tls.sh"
 plain_pid= tls_pid=
 cleanup() {
   local p
@@ -22,15 +23,7 @@ trap cleanup EXIT
 size=320x240
 
 # A CA, a server certificate it signs for IP 127.0.0.1 only, and another CA the client may wrongly trust.
-ossl() { timeout 30 openssl "$@" > /dev/null 2>&1; }
-ec=(-newkey ec -pkeyopt ec_paramgen_curve:prime256v1 -nodes)
-check "openssl: CA" ossl req -x509 "${ec[@]}" -keyout "$tmp/ca.key" -out "$tmp/ca.pem" -days 2 -subj "/CN=dpstream test CA"
-check "openssl: other CA" ossl req -x509 "${ec[@]}" -keyout "$tmp/other.key" -out "$tmp/other.pem" -days 2 \
-  -subj "/CN=another CA"
-check "openssl: server request" ossl req "${ec[@]}" -keyout "$tmp/server.key" -out "$tmp/server.csr" -subj "/CN=dpserve test"
-printf 'subjectAltName=IP:127.0.0.1\n' > "$tmp/san.cnf"
-check "openssl: server certificate" ossl x509 -req -in "$tmp/server.csr" -CA "$tmp/ca.pem" -CAkey "$tmp/ca.key" \
-  -CAcreateserial -out "$tmp/server.pem" -days 2 -extfile "$tmp/san.cnf"
+check "openssl: test certificates" make_test_certs "$tmp"
 token=tok-$RANDOM$RANDOM-access
 printf '%s\n' "$token" > "$tmp/token"
 printf 'not-%s\n' "$token" > "$tmp/wrong"

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # dpserve scaled out: three replicas over the same stores behind nginx's TCP
 # load balancer (the stream module), nginx started by this test on a free
-# loopback port with a configuration in a temporary folder. Clients spread
+# loopback port with a configuration in a temporary folder. The replicas take
+# TLS and an access token, which pass through the balancer untouched (the
+# certificate names 127.0.0.1, where nginx listens). Clients spread
 # over the replicas (counted from the replicas' logs); the replica serving a
 # client is SIGKILLed mid-stream and dpfetch --reconnect completes through
 # another, its copy equal to the store byte for byte. nginx and the replicas
@@ -12,6 +14,7 @@ tmp=$(mktemp -d)
 . "$(dirname "$0")/../../scripts/lib/dpserve.sh"
 . "$(dirname "$0")/../../scripts/lib/nginx.sh"
 . "$(dirname "$0")/../lib/check.sh"
+. "$(dirname "$0")/../lib/tls.sh"
 replica_pids=() replica_ports=() fetch_pid=
 cleanup() {
   local p
@@ -26,12 +29,16 @@ replicas=3
 # A small model for the spread, and one big enough (raw, ~36 MB) that it
 # cannot all sit in the socket buffers of client, nginx and replica.
 mkdir -p "$tmp/root" "$tmp/nginx"
+check "openssl: test certificates" make_test_certs "$tmp"
+echo "replica-token-$RANDOM$RANDOM" > "$tmp/token"
+access=(--tls --ca "$tmp/ca.pem" --token-file "$tmp/token")
 check "dpbuild sphere8" timeout 120 "$bin/dpbuild" sphere8 -o "$tmp/root/sphere8.dps" --grid 10 -q
 check "dpbuild big teapot" timeout 120 "$bin/dpbuild" teapot -o "$tmp/root/teapot.dps" --grid 135 --codec raw \
   --no-simplify -q
 # dpserve itself, not under timeout: the replicas are SIGKILLed by their pids (cleanup kills them all).
 for r in $(seq 1 $replicas); do
-  DP_SERVER_LIFETIME=0 start_server "$bin" "$tmp/replica$r.log" --root "$tmp/root" --idle-timeout 20
+  DP_SERVER_LIFETIME=0 start_server "$bin" "$tmp/replica$r.log" --root "$tmp/root" --idle-timeout 20 \
+    --tls-cert "$tmp/server.pem" --tls-key "$tmp/server.key" --token-file "$tmp/token"
   check "replica $r starts" test -n "$port"
   replica_pids+=("$server_pid") replica_ports+=("$port")
 done
@@ -68,7 +75,7 @@ check "nginx starts on a free port (${lb:-none}; $(tail -n 1 "$tmp/nginx/error.l
 
 # Spread: 12 sessions at once, round robin over the replicas.
 check "12 clients through nginx complete" timeout 120 "$bin/dpfetch" "127.0.0.1:$lb" sphere8 --clients 12 \
-  --timeout 60 --stats "$tmp/spread.json" -q
+  --timeout 60 --stats "$tmp/spread.json" -q "${access[@]}"
 check "all 12 complete" test "$(json_number "$tmp/spread.json" clients_complete)" = 12
 counts=()
 for r in $(seq 1 $replicas); do counts+=("$(grep -c 'model sphere8 .*ended: client bye: complete' "$tmp/replica$r.log")"); done
@@ -83,6 +90,7 @@ done
 # the Welcome and ModelInfo: at least 256 KiB) and its replica has not logged the session's end:
 # the stream is surely mid-way. That replica is SIGKILLed.
 "$bin/dpfetch" "127.0.0.1:$lb" teapot -o "$tmp/copy.dps" --reconnect --timeout 90 --stats "$tmp/fetch.json" -q \
+  "${access[@]}" \
   2> "$tmp/fetch.err" & # not under timeout: frozen by its pid (--timeout bounds it; cleanup kills it)
 fetch_pid=$!
 serving= pending=0
@@ -127,6 +135,9 @@ check "the other replica sent only what was missing (${resent:-none} of $chunk_c
   test "${resent:-$chunk_count}" -lt "$chunk_count"
 check "the killed replica logged no end for it" test "$(grep -c 'model teapot' "$tmp/replica${serving:-1}.log")" = 0
 
+# Through the balancer as well, a client without the token is refused by name.
+expect_fail "through nginx, no token: unauthorized" 1 "server error unauthorized" \
+  "$bin/dpfetch" "127.0.0.1:$lb" sphere8 --tls --ca "$tmp/ca.pem" -q
 check "nginx stops with exit 0" stop_nginx
 echo "replicas: sessions per replica ${counts[*]}; replica ${serving:-none} killed with $pending bytes waiting;" \
   "finished on replica ${finished_on:-none} after ${connections:-no} connections," \
