@@ -30,7 +30,7 @@ set_target_properties(dp_render PROPERTIES EXPORT_NAME render)
 target_link_libraries(dp_render PUBLIC dp_client PRIVATE PkgConfig::EPOXY OpenGL::OpenGL OpenGL::EGL glfw)
 
 add_executable(dpview app/dpview.cpp)
-target_link_libraries(dpview PRIVATE dp_render dp_net dp_surface CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(dpview PRIVATE dp_render dp_net dp_http dp_surface CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 add_executable(dpcompare app/dpcompare.cpp)
 target_link_libraries(dpcompare PRIVATE dp_client CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -1,18 +1,20 @@
 // dpview: draws a DP store (or a model's exact surface) with any render path,
 // headless into PNG files or in a window with an orbit camera. With --connect
-// it streams the model from a dpserve instead: a network thread receives and
-// decodes chunks, and every frame adds what arrived and draws what it holds.
+// it streams the model from a dpserve instead, with --url it reads a store on
+// a web server by HTTP range requests: a network thread receives and decodes
+// chunks, and every frame adds what arrived and draws what it holds.
 // A window and a headless run draw the same frames from the same bytes: both
 // render into the renderer's framebuffer, and the window only shows it.
 //
 // main() parses, loads the scene, creates the context and loops; the roles
 // are: Options (the command line), Scene (what is drawn, its frame and
-// camera), Stream (the --connect session), Controls (window input), Outputs.
+// camera), Stream (the --connect or --url session), Controls (window input), Outputs.
 #include <dp/camera.hpp>
 #include <dp/codec.hpp>
 #include <dp/mesh_io.hpp>
 #include <dp/model_io.hpp>
 #include <dp/net/endpoint.hpp>
+#include <dp/net/http_source.hpp>
 #include <dp/net/receiver.hpp>
 #include <dp/render/frame_timing.hpp>
 #include <dp/render/gl_context.hpp>
@@ -71,7 +73,8 @@ std::optional<glm::dvec3> parse_vec3(const std::string& text) {
 struct Options {
   std::string store, model, out, stats, normals_out, size = "800x600", shading = "dp", light = "both";
   std::string eye, target, up = "z", view = "three-quarter", light_position;
-  std::string connect, progress_dir;
+  std::string connect, url, progress_dir;
+  std::vector<std::string> headers;
   double fov = 40.0, timeout = 60.0;
   int frames = 1, maps = 256, map_size = 32, reference_grid = 96, chunks_per_frame = 0;
   float shininess = 32.0f;
@@ -81,12 +84,18 @@ struct Options {
   int width = 0, height = 0;
   Path path = Path::dp;
   LightMode light_mode = LightMode::both;
-  bool streaming() const { return !connect.empty(); }
+  bool streaming() const { return !connect.empty() || !url.empty(); }
+  // The source named in messages: HOST:PORT or the URL.
+  const std::string& source() const { return connect.empty() ? url : connect; }
 };
 
 void add_options(CLI::App& app, Options& o) {
   app.add_option("--store", o.store, "DP store (.dps) to draw");
   app.add_option("--connect", o.connect, "stream the model from a dpserve at HOST:PORT instead of a local store");
+  app.add_option("--url", o.url,
+                 "read the store at this http:// or https:// URL with range requests (any web server or CDN) "
+                 "instead of a local store");
+  app.add_option("--header", o.headers, "with --url: 'Name: value' sent with every request (Authorization), repeatable");
   app.add_option("--model", o.model,
                  "with --connect: the served model's name (it need not exist locally); otherwise the model for "
                  "the reference path (built-in name or .bpt/.obj; default: the store's model)");
@@ -141,14 +150,16 @@ void validate(Options& o) {
   const std::optional<LightMode> light = parse_light_mode(o.light);
   if (!light) fail("unknown --light '" + o.light + "' (diffuse, specular, both)");
   o.light_mode = *light;
-  if (o.streaming() && !o.store.empty()) fail("give --store or --connect, not both");
-  if (o.streaming() && o.model.empty()) fail("--connect needs --model NAME (the served model)");
-  if (o.store.empty() && o.model.empty()) fail("give --store FILE.dps and/or --model MODEL");
+  if (o.streaming() && !o.store.empty()) fail("give --store, --connect or --url, not two");
+  if (!o.connect.empty() && !o.url.empty()) fail("give --connect or --url, not both");
+  if (!o.connect.empty() && o.model.empty()) fail("--connect needs --model NAME (the served model)");
+  if (!o.headers.empty() && o.url.empty()) fail("--header needs --url");
+  if (o.store.empty() && o.model.empty() && o.url.empty()) fail("give --store FILE.dps and/or --model MODEL");
   if (o.path != Path::reference && o.store.empty() && !o.streaming())
-    fail("--shading " + o.shading + " needs --store or --connect");
+    fail("--shading " + o.shading + " needs --store, --connect or --url");
   if (o.headless && o.out.empty() && o.stats.empty() && o.normals_out.empty() && o.progress_dir.empty())
     fail("--headless needs --out, --stats, --normals-out or --progress-dir");
-  if (o.until_complete && !o.streaming()) fail("--until-complete needs --connect");
+  if (o.until_complete && !o.streaming()) fail("--until-complete needs --connect or --url");
   if (!parse_up_axis(o.up) && !parse_vec3(o.up)) fail("--up must be x, y, z or three finite numbers x,y,z, got '" + o.up + "'");
   if (!o.progress_dir.empty()) {
     std::error_code ec;
@@ -157,7 +168,7 @@ void validate(Options& o) {
   }
 }
 
-// ---- Stream: the --connect session --------------------------------------
+// ---- Stream: the --connect or --url session -----------------------------
 
 // One frame of a streamed session, for --stats.
 struct StreamFrame {
@@ -177,21 +188,31 @@ class Stream {
 public:
   // Connects and waits (bounded by --timeout) for the ModelInfo, which frames the camera.
   explicit Stream(const Options& o) : o_(o) {
-    net::ReceiverOptions ro;
-    if (!net::parse_endpoint(o.connect, ro.host, ro.port)) fail("--connect must be HOST:PORT, got '" + o.connect + "'");
-    ro.model = o.model;
-    ro.agent = "dpview";
-    ro.reconnect = o.reconnect;
-    receiver_ = std::make_unique<net::Receiver>(ro);
+    if (!o.url.empty()) {
+      net::HttpSourceOptions ho;
+      ho.url = o.url;
+      ho.headers = o.headers;
+      ho.agent = "dpview";
+      ho.reconnect = o.reconnect;
+      receiver_ = std::make_unique<net::HttpSource>(ho);
+    } else {
+      net::ReceiverOptions ro;
+      if (!net::parse_endpoint(o.connect, ro.host, ro.port)) fail("--connect must be HOST:PORT, got '" + o.connect + "'");
+      ro.model = o.model;
+      ro.agent = "dpview";
+      ro.reconnect = o.reconnect;
+      receiver_ = std::make_unique<net::Receiver>(ro);
+    }
     receiver_->start();
+    const std::string what = o.model.empty() ? "the store" : "'" + o.model + "'";
     while (!(info_ = receiver_->model_info())) {
       if (receiver_->state() == net::ReceiverState::failed)
-        fail("cannot stream '" + o.model + "' from " + o.connect + ": " + receiver_->error());
+        fail("cannot stream " + what + " from " + o.source() + ": " + receiver_->error());
       if (Clock::now() > deadline_) {
         char seconds[32];
         std::snprintf(seconds, sizeof seconds, "%g", o.timeout);
         const std::vector<std::string> losses = receiver_->stats().losses;
-        fail("no answer from " + o.connect + " for '" + o.model + "' within " + seconds + " s" +
+        fail("no answer from " + o.source() + " for " + what + " within " + seconds + " s" +
              (losses.empty() ? "" : " (last: " + losses.back() + ")"));
       }
       receiver_->chunks().wait(std::chrono::milliseconds(50));
@@ -204,6 +225,8 @@ public:
 
   // Adds what arrived (at most --chunks-per-frame) and sends a View when the camera moved.
   void update(Renderer& renderer, const Camera& world, const glm::dvec3& origin, int width, int height) {
+    // Read before draining: whatever the source queued before it was complete is taken below.
+    source_complete_ = receiver_->state() == net::ReceiverState::complete;
     // Draining never blocks: take() only swaps a vector under the queue's lock.
     for (net::ReceivedChunk& c : receiver_->chunks().take()) pending_.push_back(std::move(c));
     const std::size_t n = o_.chunks_per_frame > 0 ? std::min<std::size_t>(pending_.size(), o_.chunks_per_frame)
@@ -227,8 +250,10 @@ public:
     }
     stats_ = receiver_->stats();
     for (; losses_reported_ < stats_.losses.size(); ++losses_reported_)
-      std::fprintf(stderr, "dpview: connection to %s lost (%s); reconnecting\n", o_.connect.c_str(),
+      std::fprintf(stderr, "dpview: connection to %s lost (%s); reconnecting\n", o_.source().c_str(),
                    stats_.losses[losses_reported_].c_str());
+    for (; damaged_reported_ < stats_.damaged.size(); ++damaged_reported_)
+      std::fprintf(stderr, "dpview: damaged: %s\n", stats_.damaged[damaged_reported_].c_str());
   }
 
   // After a frame is drawn: records it; true when the loop should stop
@@ -238,15 +263,24 @@ public:
     frames_.push_back({now, stats_.bytes_received, bytes_held_, renderer.chunk_count(), renderer.dp_count()});
     if (!seconds_to_first_frame_ && renderer.dp_count() > 0) seconds_to_first_frame_ = now;
     const LevelRange finest = level_range(info_->chunks, info_->header.level_count - 1);
-    const bool complete = renderer.chunk_count() == finest.end - finest.first;
+    // Complete: every node of the finest level drawn, or (HTTP) every node
+    // received or refused as damaged, and nothing left to add.
+    const bool complete = renderer.chunk_count() == finest.end - finest.first ||
+                          (source_complete_ && pending_.empty() && !stats_.damaged.empty());
     if (complete && !seconds_to_complete_) seconds_to_complete_ = now;
     if (!complete && pending_.empty() && receiver_->state() == net::ReceiverState::failed && !failure_reported_) {
       std::fprintf(stderr, "dpview: error: connection to %s lost: %s; holding %zu of %zu chunks%s\n",
-                   o_.connect.c_str(), receiver_->error().c_str(), renderer.chunk_count(), info_->chunks.size(),
+                   o_.source().c_str(), receiver_->error().c_str(), renderer.chunk_count(), info_->chunks.size(),
                    o_.reconnect ? "" : " (--reconnect retries)");
       failure_reported_ = true;
       exit_status = 1;
       if (!windowed) return true;
+    }
+    if (complete && !stats_.damaged.empty() && !damage_reported_) {
+      std::fprintf(stderr, "dpview: error: %zu damaged node(s) refused and skipped; drew the rest (%zu chunks)\n",
+                   stats_.damaged.size(), renderer.chunk_count());
+      damage_reported_ = true;
+      exit_status = 3;
     }
     if (complete) return !windowed || o_.until_complete;
     if (!windowed && Clock::now() > deadline_) {
@@ -266,7 +300,7 @@ public:
 
 private:
   const Options& o_;
-  std::unique_ptr<net::Receiver> receiver_;
+  std::unique_ptr<net::Source> receiver_;
   std::optional<protocol::ModelInfo> info_;
   const Clock::time_point t_connect_ = Clock::now();
   const Clock::time_point deadline_ = t_connect_ + std::chrono::milliseconds(std::int64_t(o_.timeout * 1000.0));
@@ -277,8 +311,8 @@ private:
   std::vector<StreamFrame> frames_;
   std::uint64_t bytes_held_ = 0;
   std::optional<double> seconds_to_first_frame_, seconds_to_complete_;
-  std::size_t losses_reported_ = 0;
-  bool failure_reported_ = false;
+  std::size_t losses_reported_ = 0, damaged_reported_ = 0;
+  bool failure_reported_ = false, damage_reported_ = false, source_complete_ = false;
 };
 
 nlohmann::json Stream::json(const Renderer& renderer) const {
@@ -290,7 +324,8 @@ nlohmann::json Stream::json(const Renderer& renderer) const {
                       {"chunks", f.chunks}, {"dps", f.dps}});
   const std::uint64_t raw = renderer.dp_count() * k_raw_dp_bytes;
   return {{"connect", o_.connect},
-          {"model", o_.model},
+          {"url", o_.url},
+          {"model", o_.model.empty() ? info_->header.model_name : o_.model},
           {"state", net::receiver_state_name(receiver_->state())},
           {"model_dps", info_->header.dp_count},
           {"model_chunks", info_->chunks.size()},
@@ -298,7 +333,9 @@ nlohmann::json Stream::json(const Renderer& renderer) const {
           {"raw_bytes", raw},
           {"wire_over_raw", raw ? double(r.bytes_received) / double(raw) : 0.0},
           {"connections", r.connections},
+          {"requests", r.requests},
           {"losses", r.losses},
+          {"damaged", r.damaged},
           {"seconds_to_model_info", optional_json(r.seconds_to_model_info)},
           {"seconds_to_first_chunk", optional_json(r.seconds_to_first_chunk)},
           {"seconds_to_all_chunks_received", optional_json(r.seconds_to_complete)},
@@ -465,7 +502,8 @@ std::string window_title(const Options& o, const Scene& scene, const Renderer& r
   std::string held;
   if (scene.stream) {
     const std::uint64_t total = scene.header->dp_count;
-    std::snprintf(text, sizeof text, "%s: %.1f KB received, %llu of %llu DPs held (%.0f%%)%s - ", o.model.c_str(),
+    std::snprintf(text, sizeof text, "%s: %.1f KB received, %llu of %llu DPs held (%.0f%%)%s - ",
+                  (o.model.empty() ? scene.header->model_name : o.model).c_str(),
                   scene.stream->bytes_received() / 1e3, static_cast<unsigned long long>(renderer.dp_count()),
                   static_cast<unsigned long long>(total),
                   total ? 100.0 * double(renderer.dp_count()) / double(total) : 100.0,
@@ -639,7 +677,8 @@ int run(Options& o) {
 
 int main(int argc, char** argv) {
   CLI::App app{"Render differential points from a .dps store, a splat baseline, or a model's exact surface.\n"
-               "Headless (EGL, no display server) writes PNG files; otherwise a window opens (needs X, e.g. xvfb-run)."};
+               "Headless (EGL, no display server) writes PNG files; otherwise a window opens (needs X, e.g. xvfb-run).\n"
+               "Exit status: 0 done, 1 error (or a lost stream), 2 timed out, 3 drawn without the damaged nodes refused (--url)."};
   Options o;
   add_options(app, o);
   CLI11_PARSE(app, argc, argv);

@@ -11,3 +11,11 @@ install(DIRECTORY include/dp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 add_executable(dpfetch dpfetch.cpp)
 target_link_libraries(dpfetch PRIVATE dp_net CLI11::CLI11 nlohmann_json::nlohmann_json)
 dp_install(dp_net dpfetch)
+
+# dp_http: a store on a web server read with HTTP range requests (libcurl).
+# Client-side only: the server links no curl (tests/cli/check_layers.sh).
+find_package(CURL REQUIRED)
+add_library(dp_http STATIC src/http_response.cpp src/http_source.cpp src/range_plan.cpp)
+add_library(dp::http ALIAS dp_http)
+target_link_libraries(dp_http PUBLIC dp_net dp_store PRIVATE dp_codec CURL::libcurl)
+target_link_libraries(dpfetch PRIVATE dp_http)

@@ -1,8 +1,10 @@
-// dpfetch: streams a model from a dpserve without any GL, view after view,
-// and can write what it received as a local store (the same bytes as the
+// dpfetch: streams a model from a dpserve (or, with --url, reads a store on
+// a web server by HTTP range requests) without any GL, view after view, and
+// can write what it received as a local store (the same bytes as the
 // server's, when complete). With --clients N it runs N sessions at once and
 // reports the aggregate throughput.
 #include <dp/net/endpoint.hpp>
+#include <dp/net/http_source.hpp>
 #include <dp/net/receiver.hpp>
 #include <dp/net/view_spec.hpp>
 #include <dp/store.hpp>
@@ -23,7 +25,7 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 struct Fetch {
-  std::unique_ptr<dp::net::Receiver> receiver;
+  std::unique_ptr<dp::net::Source> receiver;
   std::vector<dp::protocol::View> views; // built once the model's bounds are known
   std::size_t views_sent = 0;
   std::vector<std::vector<std::uint8_t>> payloads; // by chunk, when writing a copy
@@ -49,14 +51,19 @@ double percentile(const std::vector<double>& sorted, double p) {
 int main(int argc, char** argv) {
   CLI::App app{"Stream a model from a dpserve (no GL). Views are sent in order, each once the server has sent\n"
                "everything the previous one needs; the last one also asks for the rest of the model, unless\n"
-               "--visible-only. Exit status: 0 done, 1 error, 2 timeout."};
-  std::string endpoint, model, out_path, stats_path, viewport = "800x600", up = "z";
-  std::vector<std::string> view_specs;
+               "--visible-only. Exit status: 0 done, 1 error, 2 timeout, 3 done but damaged nodes were skipped (--url)."};
+  std::string endpoint, model, url, out_path, stats_path, viewport = "800x600", up = "z";
+  std::vector<std::string> view_specs, headers;
+  int requests = 4;
   bool visible_only = false, reconnect = false, quiet = false;
   double timeout_seconds = 60.0;
   int clients = 1;
-  app.add_option("HOST:PORT", endpoint, "the server")->required();
-  app.add_option("MODEL", model, "model name, as dpserve lists it")->required();
+  app.add_option("HOST:PORT", endpoint, "the server (not with --url)");
+  app.add_option("MODEL", model, "model name, as dpserve lists it");
+  app.add_option("--url", url, "read the store at this http:// or https:// URL with range requests instead of a dpserve");
+  app.add_option("--header", headers, "with --url: 'Name: value' sent with every request (Authorization), repeatable");
+  app.add_option("--requests", requests, "with --url: HTTP requests in flight at once")
+      ->capture_default_str()->check(CLI::Range(1, 64));
   app.add_option("-o,--output", out_path, "write the streamed model as a store (needs the whole model)");
   app.add_option("--view", view_specs, "NAME[@DISTANCE_FACTOR], repeatable (default three-quarter)");
   app.add_option("--viewport", viewport, "WIDTHxHEIGHT the views are for")->capture_default_str();
@@ -72,7 +79,19 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   dp::net::ReceiverOptions options;
-  if (!dp::net::parse_endpoint(endpoint, options.host, options.port)) {
+  if (!url.empty() && (!endpoint.empty() || !model.empty())) {
+    std::fprintf(stderr, "dpfetch: error: give HOST:PORT MODEL or --url, not both\n");
+    return 1;
+  }
+  if (url.empty() && model.empty()) {
+    std::fprintf(stderr, "dpfetch: error: give HOST:PORT MODEL (a dpserve) or --url URL (a store on a web server)\n");
+    return 1;
+  }
+  if (url.empty() && !headers.empty()) {
+    std::fprintf(stderr, "dpfetch: error: --header needs --url\n");
+    return 1;
+  }
+  if (url.empty() && !dp::net::parse_endpoint(endpoint, options.host, options.port)) {
     std::fprintf(stderr, "dpfetch: error: '%s' is not HOST:PORT\n", endpoint.c_str());
     return 1;
   }
@@ -94,8 +113,16 @@ int main(int argc, char** argv) {
   const Clock::time_point t0 = Clock::now();
   const Clock::time_point deadline = t0 + std::chrono::milliseconds(std::int64_t(timeout_seconds * 1000.0));
   std::vector<Fetch> fetches(clients);
+  dp::net::HttpSourceOptions http;
+  http.url = url;
+  http.headers = headers;
+  http.agent = "dpfetch";
+  http.reconnect = reconnect;
+  http.keep_payloads = options.keep_payloads;
+  http.max_in_flight = requests;
   for (Fetch& f : fetches) {
-    f.receiver = std::make_unique<dp::net::Receiver>(options);
+    if (url.empty()) f.receiver = std::make_unique<dp::net::Receiver>(options);
+    else f.receiver = std::make_unique<dp::net::HttpSource>(http);
     f.receiver->start();
   }
 
@@ -105,7 +132,7 @@ int main(int argc, char** argv) {
     bool all_done = true;
     for (Fetch& f : fetches) {
       if (f.done) continue;
-      dp::net::Receiver& r = *f.receiver;
+      dp::net::Source& r = *f.receiver;
       for (dp::net::ReceivedChunk& c : r.chunks().take())
         if (options.keep_payloads) {
           if (f.payloads.size() <= c.chunk) f.payloads.resize(c.chunk + 1);
@@ -160,9 +187,16 @@ int main(int argc, char** argv) {
     f.receiver->stop();
   }
 
-  const dp::net::Receiver& first = *fetches.front().receiver;
+  const dp::net::Source& first = *fetches.front().receiver;
   const std::optional<dp::protocol::ModelInfo> info = first.model_info();
   const dp::net::ReceiverStats stats = first.stats();
+  if (!url.empty() && model.empty()) model = info ? info->header.model_name : url;
+  for (const std::string& d : stats.damaged) std::fprintf(stderr, "dpfetch: damaged: %s\n", d.c_str());
+  if (status == 0 && !stats.damaged.empty()) {
+    failure = std::to_string(stats.damaged.size()) + " damaged node(s) refused and skipped" +
+              (out_path.empty() ? "" : ", no copy written");
+    status = 3;
+  }
   if (!out_path.empty() && status == 0) {
     if (!info || first.state() != dp::net::ReceiverState::complete) {
       failure = "the model did not arrive whole, no copy written";
@@ -182,13 +216,14 @@ int main(int argc, char** argv) {
     }
   }
 
-  std::uint64_t total_bytes = 0, total_chunks = 0;
+  std::uint64_t total_bytes = 0, total_chunks = 0, total_requests = 0;
   int complete = 0;
   std::vector<double> completes;
   for (const Fetch& f : fetches) {
     const dp::net::ReceiverStats s = f.receiver->stats();
     total_bytes += s.bytes_received;
     total_chunks += s.chunks_held;
+    total_requests += s.requests;
     if (f.receiver->state() == dp::net::ReceiverState::complete) ++complete;
     if (s.seconds_to_complete) completes.push_back(*s.seconds_to_complete);
   }
@@ -196,7 +231,7 @@ int main(int argc, char** argv) {
 
   nlohmann::json j = {
       {"model", model},
-      {"server", endpoint},
+      {"server", url.empty() ? endpoint : url},
       {"state", dp::net::receiver_state_name(first.state())},
       {"chunk_count", info ? info->chunks.size() : 0},
       {"chunks_held", stats.chunks_held},
@@ -207,6 +242,8 @@ int main(int argc, char** argv) {
       {"raw_bytes", stats.dps_held * dp::k_raw_dp_bytes},
       {"wire_over_raw", stats.dps_held ? double(stats.bytes_received) / double(stats.dps_held * dp::k_raw_dp_bytes) : 0.0},
       {"connections", stats.connections},
+      {"requests", stats.requests},
+      {"damaged", stats.damaged},
       {"losses", stats.losses},
       {"seconds_to_model_info", optional_json(stats.seconds_to_model_info)},
       {"seconds_to_first_chunk", optional_json(stats.seconds_to_first_chunk)},
@@ -226,6 +263,9 @@ int main(int argc, char** argv) {
     j["clients_complete"] = complete;
     j["total_bytes_received"] = total_bytes;
     j["total_chunks"] = total_chunks;
+    j["total_requests"] = total_requests;
+    j["bytes_per_client"] = double(total_bytes) / clients;
+    j["requests_per_client"] = double(total_requests) / clients;
     j["aggregate_mb_per_s"] = double(total_bytes) / seconds / 1e6;
     j["chunks_per_s"] = double(total_chunks) / seconds;
     j["seconds_to_complete_median"] = percentile(completes, 50);

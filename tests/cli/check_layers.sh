@@ -44,6 +44,10 @@ check "protocol includes only ${below[protocol]}" layer_ok protocol "$src/protoc
 # The server library (all of server/ but the program's main.cpp and the built-in
 # teapot's catalog, which builds a store) serves stores without evaluating surfaces.
 [ -d "$src/server" ] && check "server (dp_server) includes only ${below[server]}" layer_ok server "$src/server"
+# libcurl belongs to the client's HTTP source (client/net, dp_http) alone: no
+# library, nor the protocol, nor the server includes it (the server links no curl).
+curl_free() { ! grep -rlE '#include <curl/' "$@" 2> /dev/null | grep -q .; }
+check "no curl in lib/, protocol/ or server/" curl_free "$src/lib" "$src/protocol" "$src/server"
 # The check itself (skipped in that nested run): a header of a higher layer is caught.
 if [ -z "${DP_LAYERS_SELF_TEST:-}" ]; then
   tmp=$(mktemp -d)

@@ -246,7 +246,18 @@ Status write_file_atomic(const std::string& path, std::span<const std::uint8_t> 
   return {};
 }
 
-Result<StoreView> StoreView::parse(std::span<const std::uint8_t> bytes, std::string source) {
+namespace {
+
+// The header's fields beyond StoreHeader: where the table lies and its checksum.
+struct HeaderParse {
+  StoreHeader header;
+  std::uint32_t entry_bytes = 0;
+  std::uint64_t table_offset = 0, table_bytes = 0, table_checksum = 0;
+};
+
+// The header, from the first bytes of a store (at least k_store_header_bytes
+// of them, else a named error): every check of the header alone.
+Result<HeaderParse> parse_header(std::span<const std::uint8_t> bytes, const std::string& source) {
   auto err = [&](ErrorCode code, const std::string& what) { return make_error(code, source + ": " + what); };
   if (bytes.size() < k_store_header_bytes)
     return err(bytes.size() >= 8 && std::memcmp(bytes.data(), k_magic, 8) == 0 ? ErrorCode::truncated
@@ -254,13 +265,10 @@ Result<StoreView> StoreView::parse(std::span<const std::uint8_t> bytes, std::str
                "file is " + std::to_string(bytes.size()) + " bytes, shorter than the " +
                    std::to_string(k_store_header_bytes) + "-byte header");
   if (std::memcmp(bytes.data(), k_magic, 8) != 0) return err(ErrorCode::bad_magic, "not a .dps store (bad magic)");
-  StoreView view;
-  view.bytes_ = bytes;
-  view.source_ = source;
-  StoreHeader& h = view.header_;
+  HeaderParse p;
+  StoreHeader& h = p.header;
   ByteReader r(bytes.subspan(8, k_store_header_bytes - 8));
-  std::uint32_t header_bytes = 0, codec = 0, chunk_count = 0, entry_bytes = 0;
-  std::uint64_t table_offset = 0, table_bytes = 0, table_checksum = 0;
+  std::uint32_t header_bytes = 0, codec = 0, chunk_count = 0;
   r.get(h.version_major);
   r.get(h.version_minor);
   if (h.version_major != k_store_version_major)
@@ -276,14 +284,14 @@ Result<StoreView> StoreView::parse(std::span<const std::uint8_t> bytes, std::str
   r.get(chunk_count);
   r.get(h.dp_count);
   r.get(h.patch_count);
-  r.get(entry_bytes);
+  r.get(p.entry_bytes);
   r.get(h.epsilon);
   r.get(h.delta);
   for (int k = 0; k < 3; ++k) r.get(h.bounds_min[k]);
   for (int k = 0; k < 3; ++k) r.get(h.bounds_max[k]);
-  r.get(table_offset);
-  r.get(table_bytes);
-  r.get(table_checksum);
+  r.get(p.table_offset);
+  r.get(p.table_bytes);
+  r.get(p.table_checksum);
   r.get_fixed_string(k_store_model_name_bytes, h.model_name);
   r.get(h.dpq.position_step);
   r.get(h.dpq.frame_step);
@@ -292,7 +300,7 @@ Result<StoreView> StoreView::parse(std::span<const std::uint8_t> bytes, std::str
     for (int k = 0; k < 3; ++k) r.get(h.origin[k]);
   if (h.version_minor >= 3) r.get(h.level_count);
   if (r.failed()) return err(ErrorCode::corrupt, "header fields overrun the header");
-  if (header_bytes != k_store_header_bytes || entry_bytes != store_chunk_entry_bytes(h.version_minor))
+  if (header_bytes != k_store_header_bytes || p.entry_bytes != store_chunk_entry_bytes(h.version_minor))
     return err(ErrorCode::corrupt, "unexpected header or chunk entry size");
   if (codec > std::uint32_t(Codec::meshopt)) return err(ErrorCode::unknown_codec, "codec id " + std::to_string(codec));
   h.codec = Codec(codec);
@@ -306,20 +314,26 @@ Result<StoreView> StoreView::parse(std::span<const std::uint8_t> bytes, std::str
     return err(ErrorCode::out_of_range, "origin is not finite");
   if (Status s = validate_epsilon_delta(h.epsilon, h.delta); !s) return err(s.error().code, s.error().message);
   if (chunk_count > k_store_max_chunks) return err(ErrorCode::out_of_range, "chunk count " + std::to_string(chunk_count));
-  if (table_offset != k_store_header_bytes || table_bytes != std::uint64_t(chunk_count) * entry_bytes)
+  if (p.table_offset != k_store_header_bytes || p.table_bytes != std::uint64_t(chunk_count) * p.entry_bytes)
     return err(ErrorCode::corrupt, "chunk table offset or length inconsistent with the chunk count");
-  if (table_bytes > bytes.size() - table_offset)
-    return err(ErrorCode::truncated, "chunk table runs past the end of the file (" + std::to_string(bytes.size()) +
-                                         " bytes)");
-  const auto table = bytes.subspan(table_offset, table_bytes);
-  if (checksum64(table) != table_checksum) return err(ErrorCode::checksum_mismatch, "chunk table checksum mismatch");
+  return p;
+}
 
+// The chunk table (the bytes from table_offset, at least table_bytes of
+// them) of a file of file_bytes bytes: every entry checked, payload ranges
+// against file_bytes. Returns where the last payload ends.
+Result<std::uint64_t> parse_table(std::span<const std::uint8_t> table, const HeaderParse& p, std::uint64_t file_bytes,
+                                  const std::string& source, std::vector<ChunkInfo>& chunks) {
+  auto err = [&](ErrorCode code, const std::string& what) { return make_error(code, source + ": " + what); };
+  const StoreHeader& h = p.header;
+  table = table.subspan(0, p.table_bytes);
+  if (checksum64(table) != p.table_checksum) return err(ErrorCode::checksum_mismatch, "chunk table checksum mismatch");
   ByteReader t(table);
-  view.chunks_.resize(chunk_count);
+  chunks.resize(h.chunk_count);
   std::uint64_t dp_total = 0;
-  std::uint64_t expect_offset = table_offset + table_bytes;
-  for (std::uint32_t i = 0; i < chunk_count; ++i) {
-    ChunkInfo& c = view.chunks_[i];
+  std::uint64_t expect_offset = p.table_offset + p.table_bytes;
+  for (std::uint32_t i = 0; i < h.chunk_count; ++i) {
+    ChunkInfo& c = chunks[i];
     const ByteReader entry_start = t;
     for_each_chunk_field([&](const char*, bool, auto& field) { get_field(t, field); }, c);
     if (h.version_minor < 3) {
@@ -329,7 +343,7 @@ Result<StoreView> StoreView::parse(std::span<const std::uint8_t> bytes, std::str
       c.epsilon = h.epsilon;
       c.delta = h.delta;
       t = entry_start;
-      t.skip(entry_bytes);
+      t.skip(p.entry_bytes);
     }
     const std::string name = "chunk " + std::to_string(i);
     if (!(c.epsilon > 0.0 && c.epsilon <= 1.0) || !(c.delta > 0.0) || !std::isfinite(c.delta))
@@ -338,10 +352,10 @@ Result<StoreView> StoreView::parse(std::span<const std::uint8_t> bytes, std::str
       return err(ErrorCode::corrupt, name + ": payload offset " + std::to_string(c.payload_offset) +
                                          " is not where the previous payload ends (" +
                                          std::to_string(expect_offset) + ")");
-    if (c.payload_bytes > bytes.size() || c.payload_offset > bytes.size() - c.payload_bytes)
+    if (c.payload_bytes > file_bytes || c.payload_offset > file_bytes - c.payload_bytes)
       return err(ErrorCode::truncated, name + ": payload [" + std::to_string(c.payload_offset) + ", +" +
                                            std::to_string(c.payload_bytes) + ") runs past the end of the file (" +
-                                           std::to_string(bytes.size()) + " bytes)");
+                                           std::to_string(file_bytes) + " bytes)");
     if (c.dp_count > k_store_max_chunk_dps)
       return err(ErrorCode::out_of_range, name + ": " + std::to_string(c.dp_count) + " DPs, more than a chunk may hold (" +
                                               std::to_string(k_store_max_chunk_dps) + ")");
@@ -355,7 +369,32 @@ Result<StoreView> StoreView::parse(std::span<const std::uint8_t> bytes, std::str
                                        std::to_string(h.dp_count));
   if (h.level_count < 1 || h.level_count > k_store_max_levels)
     return err(ErrorCode::out_of_range, "level count " + std::to_string(h.level_count));
-  if (Status s = check_hierarchy(view.chunks_, h.level_count); !s) return err(s.error().code, s.error().message);
+  if (Status s = check_hierarchy(chunks, h.level_count); !s) return err(s.error().code, s.error().message);
+  return expect_offset;
+}
+
+// The table must lie within the first `available` bytes (all of them for a whole file).
+Status check_table_within(const HeaderParse& p, std::uint64_t available, const std::string& what,
+                          const std::string& source) {
+  if (p.table_bytes > available - p.table_offset)
+    return make_error(ErrorCode::truncated, source + ": chunk table runs past the end of the " + what + " (" +
+                                                std::to_string(available) + " bytes)");
+  return {};
+}
+
+} // namespace
+
+Result<StoreView> StoreView::parse(std::span<const std::uint8_t> bytes, std::string source) {
+  Result<HeaderParse> p = parse_header(bytes, source);
+  if (!p) return p.error();
+  if (Status s = check_table_within(p.value(), bytes.size(), "file", source); !s) return s.error();
+  StoreView view;
+  view.bytes_ = bytes;
+  view.source_ = source;
+  view.header_ = p.value().header;
+  Result<std::uint64_t> end = parse_table(bytes.subspan(p.value().table_offset), p.value(), bytes.size(), source, view.chunks_);
+  if (!end) return end.error();
+  const std::uint64_t expect_offset = end.value();
   if (expect_offset < bytes.size()) {
     Result<std::string> note = decode_store_note(bytes.subspan(expect_offset), source);
     if (!note) return note.error();
@@ -363,10 +402,30 @@ Result<StoreView> StoreView::parse(std::span<const std::uint8_t> bytes, std::str
     return view;
   }
   if (expect_offset != bytes.size())
-    return err(expect_offset < bytes.size() ? ErrorCode::corrupt : ErrorCode::truncated,
-               "file is " + std::to_string(bytes.size()) + " bytes, the chunk table accounts for " +
-                   std::to_string(expect_offset));
+    return make_error(expect_offset < bytes.size() ? ErrorCode::corrupt : ErrorCode::truncated,
+                      source + ": file is " + std::to_string(bytes.size()) + " bytes, the chunk table accounts for " +
+                          std::to_string(expect_offset));
   return view;
+}
+
+Result<std::uint64_t> store_index_bytes(std::span<const std::uint8_t> first_bytes, const std::string& source) {
+  Result<HeaderParse> p = parse_header(first_bytes, source);
+  if (!p) return p.error();
+  return p.value().table_offset + p.value().table_bytes;
+}
+
+Result<StoreIndex> parse_store_index(std::span<const std::uint8_t> first_bytes, std::uint64_t file_bytes,
+                                     const std::string& source) {
+  Result<HeaderParse> p = parse_header(first_bytes, source);
+  if (!p) return p.error();
+  if (Status s = check_table_within(p.value(), file_bytes, "file", source); !s) return s.error();
+  if (Status s = check_table_within(p.value(), first_bytes.size(), "bytes read", source); !s) return s.error();
+  StoreIndex index;
+  index.header = p.value().header;
+  Result<std::uint64_t> end = parse_table(first_bytes.subspan(p.value().table_offset), p.value(), file_bytes, source, index.chunks);
+  if (!end) return end.error();
+  index.payloads_end = end.value();
+  return index;
 }
 
 std::span<const std::uint8_t> StoreView::payload(std::size_t i) const {

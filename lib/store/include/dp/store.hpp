@@ -233,6 +233,27 @@ private:
   std::string source_;
 };
 
+// For a reader that fetches a store's bytes itself (HTTP range requests):
+// the header and the chunk table, with every check StoreView::parse makes of
+// them, the payload ranges checked against the file's size. Payload
+// checksums are the reader's to check as payloads arrive (checksum64 of the
+// payload against ChunkInfo::checksum); a note after the payloads is not read.
+struct StoreIndex {
+  StoreHeader header;
+  std::vector<ChunkInfo> chunks;
+  std::uint64_t payloads_end = 0; // where the last payload ends: at most the file's size
+};
+
+// How many of a store's first bytes hold its header and chunk table, from
+// those first bytes (at least k_store_header_bytes of them): the header is
+// validated, checksum included; a named error otherwise.
+Result<std::uint64_t> store_index_bytes(std::span<const std::uint8_t> first_bytes, const std::string& source);
+
+// The index of a store of file_bytes bytes from its first bytes, which must
+// hold the whole table (store_index_bytes() of them, or more).
+Result<StoreIndex> parse_store_index(std::span<const std::uint8_t> first_bytes, std::uint64_t file_bytes,
+                                     const std::string& source);
+
 // A store file mapped read-only. Movable, not copyable; unmaps on destruction.
 class Store {
 public:

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <dp/net/chunk_queue.hpp>
+#include <dp/net/source.hpp>
 #include <dp/protocol/messages.hpp>
 
 #include <atomic>
@@ -31,53 +32,25 @@ struct ReceiverOptions {
   std::chrono::milliseconds connect_timeout{5000};
 };
 
-enum class ReceiverState {
-  connecting, // also while waiting to reconnect
-  streaming,  // the model is open
-  complete,   // every chunk is held; the session was closed with Bye
-  failed,     // see error()
-  stopped,    // stop() was called first
-};
-const char* receiver_state_name(ReceiverState state);
-
-// When the server said a View's needed chunks were all sent.
-struct ViewDoneRecord {
-  std::uint32_t sequence = 0;
-  std::uint64_t bytes_received = 0; // on the wire, all connections, at that moment
-  std::uint32_t chunks_held = 0;
-  double seconds = 0; // since start()
-};
-
-struct ReceiverStats {
-  std::uint64_t bytes_received = 0; // on the wire, all frames, all connections
-  std::uint64_t payload_bytes = 0;  // of verified chunks
-  std::uint32_t chunks_held = 0;
-  std::uint64_t dps_held = 0;
-  std::uint32_t connections = 0;
-  std::optional<double> seconds_to_model_info, seconds_to_first_chunk, seconds_to_complete;
-  std::vector<ViewDoneRecord> views_done;
-  std::vector<std::string> losses; // connections lost and retried, and why
-};
-
-class Receiver {
+class Receiver final : public Source {
 public:
   explicit Receiver(ReceiverOptions options);
-  ~Receiver(); // stop()
+  ~Receiver() override; // stop()
   Receiver(const Receiver&) = delete;
   Receiver& operator=(const Receiver&) = delete;
 
-  void start();
+  void start() override;
   // From any thread: the latest View wins; it is sent as soon as the model is
   // open, and again after a reconnect.
-  void send_view(const protocol::View& view);
+  void send_view(const protocol::View& view) override;
   // Sends Bye if connected, closes, joins the network thread.
-  void stop();
+  void stop() override;
 
-  ChunkQueue& chunks() { return queue_; }
-  ReceiverState state() const { return state_.load(); }
-  std::string error() const;
-  std::optional<protocol::ModelInfo> model_info() const;
-  ReceiverStats stats() const;
+  ChunkQueue& chunks() override { return queue_; }
+  ReceiverState state() const override { return state_.load(); }
+  std::string error() const override;
+  std::optional<protocol::ModelInfo> model_info() const override;
+  ReceiverStats stats() const override;
 
 private:
   struct Impl;
