@@ -12,7 +12,9 @@
 // the hierarchy's rules and the decoders. An accepted hierarchy is walked
 // from its roots: every node is reached exactly once, on its level, and the
 // levels' ranges hold every node. Draco payloads are verified, not decoded:
-// that decoder is third-party code (as in fuzz_chunk_decoder).
+// that decoder is third-party code (as in fuzz_chunk_decoder). The index an
+// HTTP reader parses from the first bytes (parse_store_index) is parsed too:
+// it must succeed, with the same table, whenever the whole-file parse does.
 #include <dp/bytes.hpp>
 #include <dp/codec.hpp>
 #include <dp/store.hpp>
@@ -90,6 +92,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::vector<std::uint8_t> bytes(data + 1, data + size);
   if (data[0] & 1) reseal(bytes);
   const dp::Result<dp::StoreView> view = dp::StoreView::parse(bytes, "fuzz.dps");
+  // The index an HTTP reader parses from the file's first bytes: a named
+  // error, or the table of a whole-file parse whenever that one succeeds.
+  const dp::Result<std::uint64_t> need = dp::store_index_bytes(bytes, "fuzz.dps");
+  if (need && need.value() <= bytes.size()) {
+    const dp::Result<dp::StoreIndex> index =
+        dp::parse_store_index(std::span(bytes).first(need.value()), bytes.size(), "fuzz.dps");
+    if (!index && index.error().message.empty()) std::abort();
+    if (view && (!index || index.value().chunks.size() != view.value().chunks().size())) std::abort();
+    if (index && index.value().payloads_end > bytes.size()) std::abort();
+  } else if (view) {
+    std::abort();
+  }
   if (!view) {
     if (view.error().message.empty()) std::abort();
     return 0;
