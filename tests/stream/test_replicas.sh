@@ -44,32 +44,20 @@ for r in $(seq 1 $replicas); do
 done
 server_pid=
 
-# nginx on a free loopback port (another process may take it between the look and the bind: retry).
-write_config() {
-  {
-    echo "load_module /usr/lib/nginx/modules/ngx_stream_module.so;"
-    echo "worker_processes 1;"
-    echo "events { worker_connections 512; }"
-    echo "stream {"
-    echo "  upstream dpserve {"
-    for p in "${replica_ports[@]}"; do echo "    server 127.0.0.1:$p max_fails=1 fail_timeout=30s;"; done
-    echo "  }"
-    echo "  server {"
-    echo "    listen 127.0.0.1:$1;"
-    echo "    proxy_pass dpserve;"
-    echo "    proxy_connect_timeout 2s;"
-    echo "    proxy_timeout 60s;"
-    echo "  }"
-    echo "}"
-  } > "$tmp/nginx/nginx.conf"
-}
+# nginx on a free loopback port (start_nginx picks it and retries should another process take it).
+config="stream {
+  upstream dpserve {
+$(for p in "${replica_ports[@]}"; do echo "    server 127.0.0.1:$p max_fails=1 fail_timeout=30s;"; done)
+  }
+  server {
+    listen 127.0.0.1:@PORT@;
+    proxy_pass dpserve;
+    proxy_connect_timeout 2s;
+    proxy_timeout 60s;
+  }
+}"
 lb=
-for _ in $(seq 1 10); do
-  candidate=$((20000 + RANDOM % 40000))
-  [ -n "$(ss -ltnH "( sport = :$candidate )")" ] && continue
-  write_config "$candidate"
-  if start_nginx "$tmp/nginx"; then lb=$candidate; break; fi
-done
+start_nginx "$tmp/nginx" "$config" && lb=$nginx_port
 check "nginx starts on a free port (${lb:-none}; $(tail -n 1 "$tmp/nginx/error.log" 2>/dev/null))" test -n "$lb"
 [ -n "$lb" ] || { echo "replicas: $pass passed, $failures failed"; exit 1; }
 
@@ -138,7 +126,7 @@ check "the killed replica logged no end for it" test "$(grep -c 'model teapot' "
 # Through the balancer as well, a client without the token is refused by name.
 expect_fail "through nginx, no token: unauthorized" 1 "server error unauthorized" \
   "$bin/dpfetch" "127.0.0.1:$lb" sphere8 --tls --ca "$tmp/ca.pem" -q
-check "nginx stops with exit 0" stop_nginx
+check "nginx stops with exit 0" stop_nginx QUIT
 echo "replicas: sessions per replica ${counts[*]}; replica ${serving:-none} killed with $pending bytes waiting;" \
   "finished on replica ${finished_on:-none} after ${connections:-no} connections," \
   "sending ${resent:-none} of $chunk_count chunks"
