@@ -92,7 +92,7 @@ int main(int argc, char** argv) {
   app.add_option("--radius-spacings", estimator.radius_spacings, "meshes and clouds: fit radius in sample spacings (default: chosen)");
   app.add_option("--jet-degree", estimator.degree, "meshes and clouds: degree of the fitted polynomial")
       ->capture_default_str()->check(CLI::IsMember({2, 3}));
-  app.add_option("--threads", estimator.threads, "meshes and clouds: estimator threads (0: all cores)")
+  app.add_option("--threads", estimator.threads, "meshes and clouds: estimator threads (0: DP_THREADS, else all cores)")
       ->capture_default_str()->check(CLI::Range(0, 256));
   app.add_flag("--json", json, "print one JSON summary object on stdout");
   app.add_flag("-q,--quiet", quiet, "no progress output on stderr (a bar on a terminal, plain lines otherwise)");

@@ -1,11 +1,15 @@
-// Curvature estimation throughput on 2 threads, points per second: a jittered
+// Curvature estimation throughput on 2 threads, points per second, from
+// points in to DPs out (estimate_curvature then sample_point_set): a jittered
 // torus mesh (32k vertices) and torus clouds (100k points, clean and with
 // noise 0.1 spacing, where the chosen radius is about 12 spacings).
 // A benchmark, not a test: the 200k points/s is read off here.
 // points_per_s is wall clock (the machine's other load counts against it);
 // points_per_cpu_s divides by the process's CPU time over both threads, so
-// twice it is what 2 threads give with two free cores and no serial part.
+// twice it is what 2 threads give with two free cores and no serial part;
+// cpu_us_per_point is the same CPU time per point, in microseconds.
 #include "../unit/mesh_fixtures.hpp"
+
+#include <dp/point_sampling.hpp>
 
 #include <benchmark/benchmark.h>
 
@@ -23,14 +27,20 @@ void run(benchmark::State& state, const dp::test::TruthSet& ts) {
   dp::EstimatorParams p;
   p.threads = 2;
   const double cpu0 = process_cpu_seconds();
+  double radius_spacings = 0;
   for (auto _ : state) {
     dp::Result<dp::CurvatureEstimate> e = dp::estimate_curvature(ts.set, p);
-    benchmark::DoNotOptimize(e.value().frames.data());
+    radius_spacings = e.value().radius / e.value().spacing;
+    dp::Result<dp::SampledModel> dps = dp::sample_point_set(ts.set, e.value(), {});
+    benchmark::DoNotOptimize(dps.value().dps.data());
   }
   state.counters["points"] = double(ts.set.positions.size());
+  state.counters["radius_spacings"] = radius_spacings;
   const double points = double(ts.set.positions.size()) * double(state.iterations());
   state.counters["points_per_s"] = benchmark::Counter(points, benchmark::Counter::kIsRate);
-  state.counters["points_per_cpu_s"] = points / (process_cpu_seconds() - cpu0);
+  const double cpu = process_cpu_seconds() - cpu0;
+  state.counters["points_per_cpu_s"] = points / cpu;
+  state.counters["cpu_us_per_point"] = 1e6 * cpu / points;
 }
 
 void BM_TorusMesh32k(benchmark::State& state) { run(state, dp::test::torus_mesh(113, 283, 0.3)); }

@@ -23,14 +23,20 @@ using mesh_detail::Neighbour;
 
 constexpr std::size_t k_spacing_rank = 8;
 
-double spacing_with(const std::vector<glm::dvec3>& points, const mesh_detail::PointIndex& index) {
+// On `threads` threads (the result does not depend on it): one slot per sampled point.
+double spacing_with(const std::vector<glm::dvec3>& points, const mesh_detail::PointIndex& index, int threads) {
   const std::size_t stride = std::max<std::size_t>(1, points.size() / 20000);
+  const std::size_t count = (points.size() + stride - 1) / stride;
+  std::vector<double> slot(count, -1.0);
+  mesh_detail::parallel_for(count, threads, [&](std::size_t k) {
+    thread_local std::vector<Neighbour> nb;
+    index.nearest(points[k * stride], k_spacing_rank + 1, nb);
+    if (nb.size() >= 2 && nb.back().distance2 > 0) slot[k] = std::sqrt(nb.back().distance2);
+  });
   std::vector<double> d;
-  std::vector<Neighbour> nb;
-  for (std::size_t i = 0; i < points.size(); i += stride) {
-    index.nearest(points[i], k_spacing_rank + 1, nb);
-    if (nb.size() >= 2 && nb.back().distance2 > 0) d.push_back(std::sqrt(nb.back().distance2));
-  }
+  d.reserve(count);
+  for (double v : slot)
+    if (v >= 0) d.push_back(v);
   if (d.empty()) return 0.0;
   std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
   return d[d.size() / 2] * std::sqrt(3.14159265358979323846 / static_cast<double>(k_spacing_rank));
@@ -78,8 +84,9 @@ std::vector<glm::dvec3> given_normals(const PointSet& set) {
 // The frame at point i from its neighbourhood: started from `start`, or where
 // that is zero from the neighbourhood's PCA normal (sign arbitrary). False
 // when no fit succeeds.
-bool fit_point(const Setup& s, const EstimatorParams& params, const glm::dvec3& start, std::size_t i, SurfaceFrame& out) {
-  thread_local std::vector<Neighbour> nb;
+// nb receives the neighbourhood read (from the fit points).
+bool fit_point(const Setup& s, const EstimatorParams& params, const glm::dvec3& start, std::size_t i, SurfaceFrame& out,
+               std::vector<Neighbour>& nb) {
   const double support = neighbourhood(s.fit_index, s.points[i], s.radius, s.needed, nb);
   glm::dvec3 axis = glm::length(start) > 0 ? start : mesh_detail::pca_normal(s.fit_points, nb, s.points[i], support);
   if (glm::length(axis) == 0) return false;
@@ -105,13 +112,15 @@ void flip(SurfaceFrame& f) {
 
 // A cloud without normals: its frames came from unoriented PCA starts; turn
 // them to agree along the propagation tree (fallback frames without a normal
-// stay out of it).
+// stay out of it). graph: the orientation graph where the fits' neighbourhoods
+// gave it, else empty (then built here).
 void orient_frames(const Setup& s, const mesh_detail::PointIndex& index, const std::vector<char>& has_normal,
-                   const std::vector<std::uint32_t>& order, std::vector<SurfaceFrame>& frames) {
+                   const std::vector<std::uint32_t>& graph, std::vector<SurfaceFrame>& frames) {
   std::vector<glm::dvec3> n(frames.size(), glm::dvec3(0.0));
   for (std::size_t i = 0; i < frames.size(); ++i)
     if (has_normal[i]) n[i] = frames[i].normal;
-  mesh_detail::orient_by_propagation(s.points, index, n, s.threads, order);
+  if (graph.empty()) mesh_detail::orient_by_propagation(s.points, index, n, s.threads);
+  else mesh_detail::orient_by_propagation(s.points, graph, n);
   for (std::size_t i = 0; i < frames.size(); ++i)
     if (has_normal[i] && glm::dot(n[i], frames[i].normal) < 0) flip(frames[i]);
 }
@@ -123,18 +132,20 @@ void orient_frames(const Setup& s, const mesh_detail::PointIndex& index, const s
 // large: measured in CurvatureCloud.* and dp_bench_curvature.
 constexpr double k_max_fit_neighbours = 160.0;
 
-// Keeps a point when a hash of its index falls below the fraction, so the
-// subsample does not alias with a scan's order.
-std::vector<glm::dvec3> fit_subset(const std::vector<glm::dvec3>& points, double fraction) {
+// Keeps a point when a hash of its index in the input (original[k] for the
+// k-th point) falls below the fraction, so the subsample does not alias with
+// a scan's order, nor depend on the order the points are stored in.
+std::vector<glm::dvec3> fit_subset(const std::vector<glm::dvec3>& points, const std::vector<std::uint32_t>& original,
+                                   double fraction) {
   std::vector<glm::dvec3> out;
   out.reserve(static_cast<std::size_t>(fraction * double(points.size())) + 16);
   const auto limit = static_cast<std::uint64_t>(fraction * 18446744073709551615.0);
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    std::uint64_t z = i + 0x9e3779b97f4a7c15ull; // splitmix64
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    std::uint64_t z = original[k] + 0x9e3779b97f4a7c15ull; // splitmix64
     z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
     z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
     z ^= z >> 31;
-    if (z < limit) out.push_back(points[i]);
+    if (z < limit) out.push_back(points[k]);
   }
   return out;
 }
@@ -154,56 +165,89 @@ std::optional<Error> check_params(const PointSet& set, const EstimatorParams& p)
 double estimate_spacing(const std::vector<glm::dvec3>& positions) {
   if (positions.size() < 2) return 0.0;
   const mesh_detail::PointIndex index(positions);
-  return spacing_with(positions, index);
+  return spacing_with(positions, index, static_cast<int>(default_thread_count()));
 }
 
-Result<CurvatureEstimate> estimate_curvature(const PointSet& set, const EstimatorParams& params) {
-  if (auto err = check_params(set, params)) return *err;
-  CurvatureEstimate est;
-  const mesh_detail::PointIndex index(set.positions);
-  est.spacing = spacing_with(set.positions, index);
-  est.degree = params.degree;
-  est.passes = params.passes;
-  est.threads = params.threads > 0 ? params.threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+namespace {
+
+// The radius from the parameters, or chosen from the data (est's spacing set).
+void set_radius(const std::vector<glm::dvec3>& points, const mesh_detail::PointIndex& index, const EstimatorParams& params,
+                CurvatureEstimate& est) {
   if (params.radius > 0) {
     est.radius = params.radius;
   } else if (params.radius_spacings > 0) {
     est.radius = params.radius_spacings * est.spacing;
   } else {
-    const mesh_detail::RadiusChoice c = mesh_detail::choose_radius(set.positions, index, est.spacing, params.degree, est.threads);
+    const mesh_detail::RadiusChoice c = mesh_detail::choose_radius(points, index, est.spacing, params.degree, est.threads);
     est.radius = c.spacings * est.spacing;
     est.noise = c.noise;
   }
-  const std::size_t needed = params.degree == 3 ? 20 : 12;
+}
+
+// The points fits read (a subsample where the radius holds many more than a
+// fit needs, see k_max_fit_neighbours) and their index; empty when all are read.
+struct FitPoints {
+  std::vector<glm::dvec3> points;
+  std::unique_ptr<mesh_detail::PointIndex> index;
+};
+
+FitPoints fit_points_of(const std::vector<glm::dvec3>& points, const std::vector<std::uint32_t>& original,
+                        const CurvatureEstimate& est, std::size_t needed) {
   // Points a radius holds: one per spacing^2 of surface (estimate_spacing).
   const double expected = est.spacing > 0 ? 3.14159265358979323846 * (est.radius / est.spacing) * (est.radius / est.spacing) : 0.0;
-  const double fraction = expected > k_max_fit_neighbours ? k_max_fit_neighbours / expected : 1.0;
-  std::vector<glm::dvec3> subset;
-  std::unique_ptr<mesh_detail::PointIndex> subset_index;
-  if (fraction < 1.0) {
-    subset = fit_subset(set.positions, fraction);
-    if (subset.size() < 4 * needed) subset.clear();
-    else subset_index = std::make_unique<mesh_detail::PointIndex>(subset);
-  }
-  est.fit_points = subset_index ? subset.size() : set.positions.size();
-  const Setup s{set.positions, subset_index ? subset : set.positions, subset_index ? *subset_index : index, est.radius,
-                needed, est.threads};
-  const std::vector<glm::dvec3> start = given_normals(set);
-  est.propagated_normals = !set.is_mesh() && set.normals.empty();
-  est.frames.resize(set.positions.size());
-  std::vector<char> has_normal(set.positions.size(), 1);
-  std::atomic<std::size_t> fallbacks{0};
+  FitPoints f;
+  if (!(expected > k_max_fit_neighbours)) return f;
+  f.points = fit_subset(points, original, k_max_fit_neighbours / expected);
+  if (f.points.size() < 4 * needed) f.points.clear();
+  else f.index = std::make_unique<mesh_detail::PointIndex>(f.points);
+  return f;
+}
+
+} // namespace
+
+// The work runs on a copy of the points in Morton order (locality_order):
+// a query's neighbours then lie close together in memory, in the k-d tree's
+// leaves and in the fits' reads, which were bound by cache misses in input order.
+Result<CurvatureEstimate> estimate_curvature(const PointSet& set, const EstimatorParams& params) {
+  if (auto err = check_params(set, params)) return *err;
+  const std::size_t n = set.positions.size();
   const std::vector<std::uint32_t> order = mesh_detail::locality_order(set.positions);
-  mesh_detail::parallel_for(set.positions.size(), est.threads, [&](std::size_t k) {
-    const std::size_t i = order[k];
-    if (!fit_point(s, params, start[i], i, est.frames[i])) {
-      est.frames[i] = flat_frame(set.positions[i], start[i]);
-      has_normal[i] = glm::length(start[i]) > 0;
+  std::vector<glm::dvec3> points(n);
+  for (std::size_t k = 0; k < n; ++k) points[k] = set.positions[order[k]];
+  CurvatureEstimate est;
+  const mesh_detail::PointIndex index(points);
+  est.degree = params.degree;
+  est.passes = params.passes;
+  est.threads = params.threads > 0 ? params.threads : static_cast<int>(default_thread_count());
+  est.spacing = spacing_with(points, index, est.threads);
+  set_radius(points, index, params, est);
+  const std::size_t needed = params.degree == 3 ? 20 : 12;
+  const FitPoints fit = fit_points_of(points, order, est, needed);
+  est.fit_points = fit.index ? fit.points.size() : n;
+  const Setup s{points, fit.index ? fit.points : points, fit.index ? *fit.index : index, est.radius, needed, est.threads};
+  const std::vector<glm::dvec3> given = given_normals(set);
+  est.propagated_normals = !set.is_mesh() && set.normals.empty();
+  std::vector<SurfaceFrame> frames(n);
+  std::vector<char> has_normal(n, 1);
+  std::atomic<std::size_t> fallbacks{0};
+  // Where the fits read every point, their neighbourhoods give the orientation graph's rows.
+  constexpr std::size_t row = mesh_detail::k_orientation_neighbours;
+  std::vector<std::uint32_t> graph(est.propagated_normals && !fit.index ? n * row : 0);
+  mesh_detail::parallel_for(n, est.threads, [&](std::size_t k) {
+    thread_local std::vector<Neighbour> nb;
+    const glm::dvec3& start = given[order[k]];
+    const bool ok = fit_point(s, params, start, k, frames[k], nb);
+    if (!graph.empty()) mesh_detail::nearest_row(nb, std::uint32_t(k), &graph[k * row]);
+    if (!ok) {
+      frames[k] = flat_frame(points[k], start);
+      has_normal[k] = glm::length(start) > 0;
       fallbacks.fetch_add(1, std::memory_order_relaxed);
     }
   });
-  if (est.propagated_normals) orient_frames(s, index, has_normal, order, est.frames);
+  if (est.propagated_normals) orient_frames(s, index, has_normal, graph, frames);
   est.fallbacks = fallbacks.load();
+  est.frames.resize(n);
+  for (std::size_t k = 0; k < n; ++k) est.frames[order[k]] = frames[k];
   return est;
 }
 

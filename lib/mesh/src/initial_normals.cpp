@@ -24,24 +24,33 @@ std::vector<glm::dvec3> mesh_vertex_normals(const PointSet& mesh) {
 
 glm::dvec3 pca_normal(const std::vector<glm::dvec3>& points, const std::vector<Neighbour>& neighbours,
                       const glm::dvec3& p, double support) {
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  double total = 0;
+  // The six distinct sums of the symmetric covariance, accumulated as scalars.
+  double sxx = 0, sxy = 0, sxz = 0, syy = 0, syz = 0, szz = 0, total = 0;
+  glm::dvec3 mean(0.0);
+  const double inv_support2 = 1.0 / (support * support);
   int weighted = 0;
   for (const Neighbour& nb : neighbours) {
-    const double s = 1 - nb.distance2 / (support * support);
+    const double s = 1 - nb.distance2 * inv_support2;
     if (!(s > 0)) continue;
     const glm::dvec3 d = points[nb.index] - p;
-    const Eigen::Vector3d e(d.x, d.y, d.z);
-    cov += s * s * e * e.transpose();
-    mean += s * s * e;
-    total += s * s;
+    const double w = s * s;
+    const glm::dvec3 wd = w * d;
+    sxx += wd.x * d.x, sxy += wd.x * d.y, sxz += wd.x * d.z;
+    syy += wd.y * d.y, syz += wd.y * d.z, szz += wd.z * d.z;
+    mean += wd;
+    total += w;
     ++weighted;
   }
   if (weighted < 3 || !(total > 0)) return glm::dvec3(0.0);
   mean /= total;
-  cov = cov / total - mean * mean.transpose();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+  Eigen::Matrix3d cov;
+  cov << sxx, sxy, sxz, sxy, syy, syz, sxz, syz, szz;
+  const Eigen::Vector3d m(mean.x, mean.y, mean.z);
+  cov = cov / total - m * m.transpose();
+  // Closed form for 3 x 3: the normal is only the fit's starting axis (the fit
+  // refines it), so the direct solver's accuracy is ample.
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+  es.computeDirect(cov);
   if (es.info() != Eigen::Success || !(es.eigenvalues()(1) > 0)) return glm::dvec3(0.0);
   const Eigen::Vector3d v = es.eigenvectors().col(0);
   const glm::dvec3 n(v(0), v(1), v(2));

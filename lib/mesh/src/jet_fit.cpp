@@ -79,32 +79,72 @@ void tangent_basis(const glm::dvec3& n, glm::dvec3& t1, glm::dvec3& t2) {
 
 namespace {
 
-// The fit with NC coefficients, fixed-size so the normal equations live on the stack.
-template <int NC>
+// Exponents (a, b) of the monomials x^a y^b, in monomials()'s order.
+constexpr int k_exp_x[10] = {0, 1, 0, 2, 1, 0, 3, 2, 1, 0};
+constexpr int k_exp_y[10] = {0, 0, 1, 0, 1, 2, 0, 1, 2, 3};
+
+// The pairs (a, b) with a + b <= n, as one flat list, and a pair's place in it.
+template <int n>
+struct MomentList {
+  static constexpr int size = (n + 1) * (n + 2) / 2;
+  int a[size] = {}, b[size] = {};
+  constexpr MomentList() {
+    int k = 0;
+    for (int i = 0; i <= n; ++i)
+      for (int j = 0; i + j <= n; ++j) a[k] = i, b[k] = j, ++k;
+  }
+  static constexpr int at(int i, int j) { // place of (i, j): rows i' < i first
+    return i * (n + 1) - i * (i - 1) / 2 + j;
+  }
+};
+
+// The fit with NC coefficients (degree D). The normal equations' entries are
+// weighted moments sum w x^a y^b with a + b <= 2D (15 for a quadric, 28 for a
+// cubic, against 36 or 100 products a row), and the right side's sum w z x^a
+// y^b with a + b <= D: the neighbour loop accumulates only those (unrolled,
+// in registers where they fit), and the fixed-size matrix is assembled from
+// them once. Solved by Cholesky (the system is regularised positive
+// definite), LDLT where that fails.
+template <int NC, int D>
 bool fit_fixed(const std::vector<glm::dvec3>& points, const std::vector<Neighbour>& neighbours, const glm::dvec3& p,
-               const glm::dvec3& axis, double support, int degree, SurfaceFrame& frame, double* residual) {
+               const glm::dvec3& axis, double support, SurfaceFrame& frame, double* residual) {
+  constexpr int M = 2 * D;
+  constexpr MomentList<M> lhs_list;
+  constexpr MomentList<D> rhs_list;
   glm::dvec3 t1, t2;
   tangent_basis(axis, t1, t2);
-  Eigen::Matrix<double, NC, NC> ata = Eigen::Matrix<double, NC, NC>::Zero();
-  Eigen::Matrix<double, NC, 1> atz = Eigen::Matrix<double, NC, 1>::Zero();
-  Eigen::Matrix<double, NC, 1> row;
-  double m[10];
+  double moment[lhs_list.size] = {}, rhs[rhs_list.size] = {};
+  const double inv_support = 1.0 / support, inv_support2 = inv_support * inv_support;
   int weighted = 0;
   for (const Neighbour& nb : neighbours) {
-    const double s = 1 - nb.distance2 / (support * support);
+    const double s = 1 - nb.distance2 * inv_support2;
     if (!(s > 0)) continue;
-    const glm::dvec3 d = (points[nb.index] - p) / support;
-    monomials(glm::dot(d, t1), glm::dot(d, t2), degree, m);
-    for (int k = 0; k < NC; ++k) row(k) = m[k];
-    ata.noalias() += (s * s) * row * row.transpose();
-    atz += (s * s * glm::dot(d, axis)) * row;
+    const glm::dvec3 d = (points[nb.index] - p) * inv_support;
+    const double x = glm::dot(d, t1), y = glm::dot(d, t2), w = s * s, wz = w * glm::dot(d, axis);
+    double xp[M + 1], yp[M + 1];
+    xp[0] = 1, yp[0] = 1;
+#pragma GCC unroll 8
+    for (int k = 1; k <= M; ++k) xp[k] = xp[k - 1] * x, yp[k] = yp[k - 1] * y;
+#pragma GCC unroll 32
+    for (int k = 0; k < lhs_list.size; ++k) moment[k] += w * xp[lhs_list.a[k]] * yp[lhs_list.b[k]];
+#pragma GCC unroll 16
+    for (int k = 0; k < rhs_list.size; ++k) rhs[k] += wz * xp[rhs_list.a[k]] * yp[rhs_list.b[k]];
     ++weighted;
   }
   if (weighted < NC) return false;
+  Eigen::Matrix<double, NC, NC> ata;
+  Eigen::Matrix<double, NC, 1> atz;
+  for (int i = 0; i < NC; ++i) {
+    atz(i) = rhs[MomentList<D>::at(k_exp_x[i], k_exp_y[i])];
+    for (int j = 0; j < NC; ++j) ata(i, j) = moment[MomentList<M>::at(k_exp_x[i] + k_exp_x[j], k_exp_y[i] + k_exp_y[j])];
+  }
   ata.diagonal().array() += 1e-10 * (ata.trace() / NC + 1e-300);
-  const Eigen::Matrix<double, NC, 1> c = ata.ldlt().solve(atz);
+  Eigen::Matrix<double, NC, 1> c;
+  const Eigen::LLT<Eigen::Matrix<double, NC, NC>> llt(ata);
+  if (llt.info() == Eigen::Success) c = llt.solve(atz);
+  else c = ata.ldlt().solve(atz);
   if (!c.allFinite()) return false;
-  if (residual) *residual = support * weighted_residual(points, neighbours, p, t1, t2, axis, support, degree, c);
+  if (residual) *residual = support * weighted_residual(points, neighbours, p, t1, t2, axis, support, D, c);
   const double h = support;
   frame.position = p;
   return frame_from_jet(c(1), c(2), 2 * c(3) / h, c(4) / h, 2 * c(5) / h, t1, t2, axis, frame);
@@ -115,8 +155,8 @@ bool fit_fixed(const std::vector<glm::dvec3>& points, const std::vector<Neighbou
 bool jet_frame(const std::vector<glm::dvec3>& points, const std::vector<Neighbour>& neighbours, const glm::dvec3& p,
                const glm::dvec3& axis, double support, int degree, SurfaceFrame& frame, double* residual) {
   if (static_cast<int>(neighbours.size()) < coefficient_count(degree) || !(support > 0)) return false;
-  return degree == 3 ? fit_fixed<10>(points, neighbours, p, axis, support, degree, frame, residual)
-                     : fit_fixed<6>(points, neighbours, p, axis, support, degree, frame, residual);
+  return degree == 3 ? fit_fixed<10, 3>(points, neighbours, p, axis, support, frame, residual)
+                     : fit_fixed<6, 2>(points, neighbours, p, axis, support, frame, residual);
 }
 
 } // namespace dp::mesh_detail

@@ -1,4 +1,4 @@
-// Normal orientation by propagation over a minimum spanning tree (Hoppe et al.
+// Normal orientation by propagation over a (near) minimum spanning tree (Hoppe et al.
 // 1992): the k-nearest graph is built on every thread, the tree grown on one.
 #include "initial_normals.hpp"
 #include "parallel_for.hpp"
@@ -7,24 +7,47 @@
 
 #include <algorithm>
 #include <numeric>
-#include <queue>
 
 namespace dp::mesh_detail {
 namespace {
 
 struct Edge {
-  double cost;
   std::uint32_t from, to;
-  bool operator>(const Edge& o) const { return cost > o.cost || (cost == o.cost && to > o.to); }
+};
+
+// Prim's frontier with costs in [0, 1] quantised into k_buckets buckets, each
+// a stack: push is O(1) and pop scans up from the lowest non-empty bucket
+// (on a smooth surface nearly every cost falls in the first few). A binary
+// heap of the exact costs took a seventh of a clean cloud's estimate, on one
+// thread; a tree minimal to 1 / k_buckets of cost orients as well.
+class BucketQueue {
+public:
+  static constexpr std::size_t k_buckets = 1024;
+  bool empty() const { return count_ == 0; }
+  void push(double cost, Edge e) {
+    const auto b = static_cast<std::size_t>(std::clamp(cost, 0.0, 1.0) * double(k_buckets - 1));
+    buckets_[b].push_back(e);
+    lowest_ = std::min(lowest_, b);
+    ++count_;
+  }
+  Edge pop() { // not empty()
+    while (buckets_[lowest_].empty()) ++lowest_;
+    const Edge e = buckets_[lowest_].back();
+    buckets_[lowest_].pop_back();
+    --count_;
+    return e;
+  }
+
+private:
+  std::vector<std::vector<Edge>> buckets_ = std::vector<std::vector<Edge>>(k_buckets);
+  std::size_t lowest_ = 0, count_ = 0;
 };
 
 // Row i: the k_orientation_neighbours nearest other points of i (fewer for a small set; UINT32_MAX pads).
-std::vector<std::uint32_t> neighbour_graph(const std::vector<glm::dvec3>& points, const PointIndex& index, int threads,
-                                           const std::vector<std::uint32_t>& order) {
+std::vector<std::uint32_t> knn_graph(const std::vector<glm::dvec3>& points, const PointIndex& index, int threads) {
   constexpr std::size_t k = k_orientation_neighbours;
   std::vector<std::uint32_t> graph(points.size() * k, UINT32_MAX);
-  parallel_for(points.size(), threads, [&](std::size_t j) {
-    const std::size_t i = order[j];
+  parallel_for(points.size(), threads, [&](std::size_t i) {
     thread_local std::vector<Neighbour> nb;
     index.nearest(points[i], k + 1, nb);
     std::size_t n = 0;
@@ -36,29 +59,48 @@ std::vector<std::uint32_t> neighbour_graph(const std::vector<glm::dvec3>& points
 
 // Grows the tree from seed, turning each reached normal to agree with its parent.
 void grow(const std::vector<std::uint32_t>& graph, std::vector<glm::dvec3>& normals, std::vector<char>& reached,
-          std::uint32_t seed) {
+          std::uint32_t seed, BucketQueue& frontier) {
   constexpr std::size_t k = k_orientation_neighbours;
-  std::priority_queue<Edge, std::vector<Edge>, std::greater<>> heap;
-  heap.push({0.0, seed, seed});
-  while (!heap.empty()) {
-    const Edge e = heap.top();
-    heap.pop();
+  frontier.push(0.0, {seed, seed});
+  while (!frontier.empty()) {
+    const Edge e = frontier.pop();
     if (reached[e.to]) continue;
     reached[e.to] = 1;
     if (e.from != e.to && glm::dot(normals[e.from], normals[e.to]) < 0) normals[e.to] = -normals[e.to];
     for (std::size_t j = 0; j < k; ++j) {
       const std::uint32_t n = graph[std::size_t(e.to) * k + j];
-      if (n != UINT32_MAX && !reached[n])
-        heap.push({1.0 - std::fabs(glm::dot(normals[e.to], normals[n])), e.to, n});
+      if (n != UINT32_MAX && !reached[n]) frontier.push(1.0 - std::fabs(glm::dot(normals[e.to], normals[n])), {e.to, n});
     }
   }
 }
 
 } // namespace
 
+std::vector<std::uint32_t> neighbour_graph(const std::vector<glm::dvec3>& points, const PointIndex& index, int threads) {
+  return knn_graph(points, index, threads);
+}
+
+void nearest_row(const std::vector<Neighbour>& neighbours, std::uint32_t self, std::uint32_t* row) {
+  constexpr std::size_t k = k_orientation_neighbours;
+  thread_local std::vector<Neighbour> nb;
+  nb.clear();
+  for (const Neighbour& q : neighbours)
+    if (q.index != self) nb.push_back(q);
+  const auto closer = [](const Neighbour& a, const Neighbour& b) {
+    return a.distance2 < b.distance2 || (a.distance2 == b.distance2 && a.index < b.index);
+  };
+  const std::size_t m = std::min(k, nb.size());
+  std::partial_sort(nb.begin(), nb.begin() + static_cast<std::ptrdiff_t>(m), nb.end(), closer);
+  for (std::size_t j = 0; j < k; ++j) row[j] = j < m ? nb[j].index : UINT32_MAX;
+}
+
 void orient_by_propagation(const std::vector<glm::dvec3>& points, const PointIndex& index, std::vector<glm::dvec3>& normals,
-                           int threads, const std::vector<std::uint32_t>& order) {
-  const std::vector<std::uint32_t> graph = neighbour_graph(points, index, threads, order);
+                           int threads) {
+  orient_by_propagation(points, neighbour_graph(points, index, threads), normals);
+}
+
+void orient_by_propagation(const std::vector<glm::dvec3>& points, const std::vector<std::uint32_t>& graph,
+                           std::vector<glm::dvec3>& normals) {
   std::vector<char> reached(points.size(), 0);
   for (std::size_t i = 0; i < points.size(); ++i)
     if (glm::length(normals[i]) == 0) reached[i] = 1;
@@ -67,10 +109,11 @@ void orient_by_propagation(const std::vector<glm::dvec3>& points, const PointInd
   std::sort(seeds.begin(), seeds.end(), [&](std::uint32_t a, std::uint32_t b) {
     return points[a].z > points[b].z || (points[a].z == points[b].z && a < b);
   });
+  BucketQueue frontier;
   for (std::uint32_t seed : seeds) {
     if (reached[seed]) continue;
     if (normals[seed].z < 0) normals[seed] = -normals[seed];
-    grow(graph, normals, reached, seed);
+    grow(graph, normals, reached, seed, frontier);
   }
 }
 

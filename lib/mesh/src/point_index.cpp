@@ -29,6 +29,21 @@ std::uint64_t spread(std::uint64_t v) {
   return v;
 }
 
+// nanoflann's result-set interface, appending straight to the caller's
+// Neighbour buffer (no intermediate vector of pairs to copy from).
+struct WithinSet {
+  double radius2;
+  std::vector<Neighbour>& out;
+  void init() { out.clear(); }
+  std::size_t size() const { return out.size(); }
+  bool full() const { return true; }
+  bool addPoint(double d2, std::uint32_t i) {
+    if (d2 < radius2) out.push_back({i, d2});
+    return true;
+  }
+  double worstDist() const { return radius2; }
+};
+
 } // namespace
 
 std::vector<std::uint32_t> locality_order(const std::vector<glm::dvec3>& points) {
@@ -59,12 +74,10 @@ PointIndex::PointIndex(const std::vector<glm::dvec3>& points) : impl_(std::make_
 PointIndex::~PointIndex() = default;
 
 void PointIndex::within(const glm::dvec3& p, double radius, std::vector<Neighbour>& out) const {
-  thread_local std::vector<std::pair<std::uint32_t, double>> found;
-  found.clear();
   const double q[3] = {p.x, p.y, p.z};
-  impl_->tree.radiusSearch(q, radius * radius, found, nanoflann::SearchParams(32, 0.0f, false));
-  out.clear();
-  for (const auto& [i, d2] : found) out.push_back({i, d2});
+  WithinSet set{radius * radius, out};
+  set.init();
+  impl_->tree.findNeighbors(set, q, nanoflann::SearchParams(32, 0.0f, false));
 }
 
 void PointIndex::nearest(const glm::dvec3& p, std::size_t k, std::vector<Neighbour>& out) const {

@@ -27,7 +27,7 @@ struct EstimatorParams {
                                 // measure noise and curvature and balance the fit's bias against its noise
   int degree = 2;               // jet degree: 2 (quadric) or 3 (cubic)
   int passes = 2;               // fits per point; each later pass refits in the frame of the last fit's normal
-  int threads = 0;              // worker threads; 0: std::thread::hardware_concurrency()
+  int threads = 0;              // worker threads; 0: dp::default_thread_count() (DP_THREADS, else every core)
 };
 
 struct CurvatureEstimate {
