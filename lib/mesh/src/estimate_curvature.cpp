@@ -129,8 +129,10 @@ void orient_frames(const Setup& s, const mesh_detail::PointIndex& index, const s
 // chosen radius spans 12 spacings and more), fits read a deterministic
 // subsample of this density. Noise averaging then stops at about this many
 // points, which costs accuracy as 1 / sqrt(points) only where the radius is
-// large: measured in CurvatureCloud.* and dp_bench_curvature.
-constexpr double k_max_fit_neighbours = 160.0;
+// large: measured in CurvatureCloud.* and dp_bench_curvature (160 gave 2.96% /
+// 5.97% at noise 0.1 / 0.3 spacing, 100 gives 3.66% / 7.52%, inside the
+// issue's 7% / 8% goals, for a quarter less CPU time a noisy point).
+constexpr double k_max_fit_neighbours = 100.0;
 
 // Keeps a point when a hash of its index in the input (original[k] for the
 // k-th point) falls below the fraction, so the subsample does not alias with

@@ -38,7 +38,7 @@ struct CurvatureEstimate {
   int degree = 0, passes = 0, threads = 0;
   std::size_t fallbacks = 0;        // points with too few distinct neighbours: flat frame, k = 0
   std::size_t fit_points = 0;       // points the fits read their neighbourhoods from: all of them, or
-                                    // where the radius holds more than about 160, a fixed subsample of
+                                    // where the radius holds more than about 100, a fixed subsample of
                                     // that density (noise averaging stops there; fits cost stays bounded)
   bool propagated_normals = false;  // cloud normals were estimated and oriented by propagation
 };
