@@ -73,8 +73,9 @@ if [ -x "$bin/dpview" ] && [ -x "$bin/dpcompare" ]; then
     echo "bunny00 $view: foreground PSNR $psnr dB, interior $(json_number "$build/real_bunny_$view.json" psnr_interior) dB, hole pixels $holes"
     check "bunny00 $view: foreground PSNR >= 28 dB" awk -v p="$psnr" 'BEGIN { exit !(p >= 28) }'
     # Coverage holes are checked above (no witness uncovered); in the picture the
-    # front view loses two silhouette pixels at the open base to the mesh (2.9e-5
-    # of the foreground): a few such pixels pass, a gap in the surface would not.
+    # front view loses one pixel (1.5e-5 of the foreground) on the contour where the
+    # closed mesh's rounded bottom turns away, a DP's quadric ending within its height
+    # bound inside the silhouette: a few such pixels pass, a gap in the surface would not.
     check "bunny00 $view: hole pixels at most 1e-4 of the foreground" awk -v h="$holes" 'BEGIN { exit !(h <= 1e-4) }'
   done
 else
