@@ -27,7 +27,7 @@ struct EstimatorParams {
                                 // measure noise and curvature and balance the fit's bias against its noise
   int degree = 2;               // jet degree: 2 (quadric) or 3 (cubic)
   int passes = 2;               // fits per point; each later pass refits in the frame of the last fit's normal
-  int threads = 0;              // worker threads; 0: std::thread::hardware_concurrency()
+  int threads = 0;              // worker threads; 0: dp::default_thread_count() (DP_THREADS, else every core)
 };
 
 struct CurvatureEstimate {
@@ -38,7 +38,7 @@ struct CurvatureEstimate {
   int degree = 0, passes = 0, threads = 0;
   std::size_t fallbacks = 0;        // points with too few distinct neighbours: flat frame, k = 0
   std::size_t fit_points = 0;       // points the fits read their neighbourhoods from: all of them, or
-                                    // where the radius holds more than about 160, a fixed subsample of
+                                    // where the radius holds more than about 100, a fixed subsample of
                                     // that density (noise averaging stops there; fits cost stays bounded)
   bool propagated_normals = false;  // cloud normals were estimated and oriented by propagation
 };
