@@ -2,7 +2,7 @@
 # it but main(), so the stream tests can run a server in-process.
 add_library(dp_server STATIC
   catalog.cpp chunk_scheduler.cpp connection.cpp connection_manager.cpp request_handler.cpp server.cpp
-  session_machine.cpp)
+  session_machine.cpp token_bucket.cpp)
 target_include_directories(dp_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # Stores and the protocol only: no surface evaluator, no codec, no Draco.
 target_link_libraries(dp_server PUBLIC dp_protocol asio)

@@ -9,52 +9,51 @@
 namespace dp::server {
 
 ChunkScheduler::ChunkScheduler(std::span<const ChunkInfo> chunks)
-    : chunks_(chunks), sent_(chunks.size(), false), needed_(chunks.size(), false),
-      finest_level_(chunks.empty() ? 0 : chunks.back().level) {}
+    : chunks_(chunks), sent_(chunks.size(), false), needed_(chunks.size(), false) {}
 
 void ChunkScheduler::mark_held(std::span<const std::uint32_t> chunks) {
   for (std::uint32_t c : chunks)
     if (c < sent_.size() && !sent_[c]) {
       sent_[c] = true;
-      ++held_before_;
+      ++sent_count_;
     }
 }
 
 void ChunkScheduler::set_view(const protocol::View& view) {
-  const Camera& camera = view.camera;
-  const Frustum frustum = make_frustum(camera);
-  struct Ranked {
-    std::uint32_t chunk;
-    bool needed;
-    double key; // larger first
-  };
-  std::vector<Ranked> ranked;
-  for (std::uint32_t i = 0; i < chunks_.size(); ++i) {
-    if (sent_[i]) continue;
-    const ChunkInfo& c = chunks_[i];
-    const glm::dvec3 lo(c.bounds_min), hi(c.bounds_max);
-    // Of a hierarchy the finest level is what the view needs (the coarser
-    // levels follow on prefetch); the table is sorted by level.
-    const bool needed = c.level == finest_level_ && !box_outside_frustum(frustum, lo, hi) &&
-                        !cone_faces_away(lo, hi, glm::dvec3(c.cone_axis), c.cone_cos, camera.eye);
-    if (needed)
-      ranked.push_back({i, true, projected_radius_pixels(camera, lo, hi, view.viewport_height)});
-    else if (view.flags & protocol::k_view_prefetch)
-      ranked.push_back({i, false, -glm::length(0.5 * (lo + hi) - camera.eye)});
-  }
-  std::stable_sort(ranked.begin(), ranked.end(), [](const Ranked& a, const Ranked& b) {
-    if (a.needed != b.needed) return a.needed;
-    return a.key > b.key;
-  });
+  SelectionParams params;
+  params.sse_pixels = double(view.error_budget_pixels);
+  selection_ = select_nodes(chunks_, view.camera, double(view.viewport_height), params);
   queue_.clear();
   cursor_ = 0;
   needed_remaining_ = 0;
   std::fill(needed_.begin(), needed_.end(), false);
-  for (const Ranked& r : ranked) {
-    queue_.push_back(r.chunk);
-    needed_[r.chunk] = r.needed;
-    needed_remaining_ += r.needed;
+  for (std::uint32_t c : selection_.fetch) {
+    needed_[c] = true;
+    if (sent_[c]) continue;
+    queue_.push_back(c);
+    ++needed_remaining_;
   }
+  if (!(view.flags & protocol::k_view_prefetch)) return;
+  // The rest, coarse to fine and nearest first: what the next views will
+  // most likely need. The table is sorted by level.
+  struct Ranked {
+    std::uint16_t level;
+    double distance;
+    std::uint32_t chunk;
+  };
+  std::vector<Ranked> rest;
+  for (std::uint32_t i = 0; i < chunks_.size(); ++i) {
+    if (sent_[i] || needed_[i]) continue;
+    const ChunkInfo& c = chunks_[i];
+    const glm::dvec3 centre = 0.5 * (glm::dvec3(c.bounds_min) + glm::dvec3(c.bounds_max));
+    rest.push_back({c.level, glm::length(centre - view.camera.eye), i});
+  }
+  std::sort(rest.begin(), rest.end(), [](const Ranked& a, const Ranked& b) {
+    if (a.level != b.level) return a.level < b.level;
+    if (a.distance != b.distance) return a.distance < b.distance;
+    return a.chunk < b.chunk;
+  });
+  for (const Ranked& r : rest) queue_.push_back(r.chunk);
 }
 
 void ChunkScheduler::cancel(std::span<const std::uint32_t> chunks) {
@@ -71,10 +70,18 @@ void ChunkScheduler::cancel(std::span<const std::uint32_t> chunks) {
   for (std::size_t i = cursor_; i < queue_.size(); ++i) {
     const std::uint32_t c = queue_[i];
     if (!drop[c]) kept.push_back(c);
-    else if (needed_[c]) --needed_remaining_;
+    else if (needed_[c] && !sent_[c]) --needed_remaining_;
   }
   queue_ = std::move(kept);
   cursor_ = 0;
+}
+
+void ChunkScheduler::forget(std::span<const std::uint32_t> chunks) {
+  for (std::uint32_t c : chunks)
+    if (c < sent_.size() && sent_[c]) {
+      sent_[c] = false;
+      --sent_count_;
+    }
 }
 
 std::optional<std::uint32_t> ChunkScheduler::next() {
@@ -82,6 +89,7 @@ std::optional<std::uint32_t> ChunkScheduler::next() {
     const std::uint32_t c = queue_[cursor_++];
     if (sent_[c]) continue;
     sent_[c] = true;
+    ++sent_count_;
     ++handed_out_;
     if (needed_[c]) --needed_remaining_;
     return c;

@@ -28,9 +28,12 @@ void Connection::Batch::clear() {
 
 Connection::Connection(asio::ip::tcp::socket socket, std::uint64_t id, ConnectionManager& manager,
                        const RequestHandler& handler, const Limits& limits, const Log& log)
-    : socket_(std::move(socket)), timer_(socket_.get_executor()), id_(id), manager_(manager),
-      limits_(limits), log_(log), peer_(endpoint_text(socket_)), machine_(handler, limits),
-      started_(Clock::now()), last_activity_(started_) {}
+    : socket_(std::move(socket)), timer_(socket_.get_executor()), rate_timer_(socket_.get_executor()), id_(id),
+      manager_(manager), limits_(limits), log_(log), peer_(endpoint_text(socket_)), machine_(handler, limits),
+      started_(Clock::now()), last_activity_(started_) {
+  if (limits.rate_bytes_per_second > 0)
+    bucket_.emplace(limits.rate_bytes_per_second, rate_bucket_bytes(limits.rate_bytes_per_second), started_);
+}
 
 void Connection::start() {
   asio::dispatch(socket_.get_executor(), [self = shared_from_this()] {
@@ -84,10 +87,30 @@ void Connection::apply(Reply& reply) {
   if (reply.end) begin_closing(*reply.end);
 }
 
+std::size_t Connection::batch_limit() const {
+  if (!bucket_) return limits_.max_in_flight_bytes;
+  return std::min(limits_.max_in_flight_bytes, std::size_t(rate_bucket_bytes(limits_.rate_bytes_per_second)));
+}
+
+bool Connection::rate_allows_write() {
+  if (!bucket_) return true;
+  const Clock::duration wait = bucket_->wait(Clock::now());
+  if (wait == Clock::duration::zero()) return true;
+  rate_waiting_ = true;
+  rate_timer_.expires_after(wait);
+  rate_timer_.async_wait([self = shared_from_this()](std::error_code ec) {
+    self->rate_waiting_ = false;
+    if (!ec) self->write();
+  });
+  return false;
+}
+
 void Connection::write() {
-  if (writing_ || closed_) return;
+  if (writing_ || rate_waiting_ || closed_) return;
+  if (!rate_allows_write()) return;
   batch_.clear();
-  while (!pending_.empty() && (batch_.buffers.empty() || batch_.bytes < limits_.max_in_flight_bytes)) {
+  const std::size_t limit = batch_limit();
+  while (!pending_.empty() && (batch_.buffers.empty() || batch_.bytes < limit)) {
     pending_bytes_ -= pending_.front()->size();
     batch_.bytes += pending_.front()->size();
     batch_.buffers.push_back(asio::buffer(*pending_.front()));
@@ -99,13 +122,15 @@ void Connection::write() {
     if (closing_) close(*closing_);
     return;
   }
+  if (bucket_) bucket_->take(batch_.bytes, Clock::now());
   writing_ = true;
   asio::async_write(socket_, batch_.buffers,
                     [self = shared_from_this()](std::error_code ec, std::size_t n) { self->on_write(ec, n); });
 }
 
 void Connection::add_chunk_pieces() {
-  while (batch_.bytes < limits_.max_in_flight_bytes) {
+  const std::size_t limit = batch_limit();
+  while (batch_.bytes < limit) {
     Output out = machine_.next_output();
     if (std::holds_alternative<std::monostate>(out)) return;
     if (const DamagedChunk* damaged = std::get_if<DamagedChunk>(&out)) {
@@ -167,6 +192,7 @@ void Connection::close(const std::string& why) {
   socket_.shutdown(asio::ip::tcp::socket::shutdown_both, ignored);
   socket_.close(ignored);
   timer_.cancel();
+  rate_timer_.cancel();
   const double seconds = std::chrono::duration<double>(Clock::now() - started_).count();
   char duration[32];
   std::snprintf(duration, sizeof duration, "%.3f", seconds);

@@ -1,4 +1,4 @@
-// One client connection: owns its socket, its buffers and its timer, and
+// One client connection: owns its socket, its buffers and its timers, and
 // drives its session's state machine (session_machine.hpp) with what it reads;
 // everything it does runs on its own strand, so it needs no locks. It lives as
 // long as an operation holds a shared_ptr to it (shared_from_this).
@@ -7,6 +7,7 @@
 #include "limits.hpp"
 #include "request_handler.hpp"
 #include "session_machine.hpp"
+#include "token_bucket.hpp"
 
 #include <dp/protocol/frame.hpp>
 
@@ -61,6 +62,10 @@ private:
   void write();
   void add_chunk_pieces();
   void on_write(std::error_code ec, std::size_t bytes);
+  // With a rate limit: false (and the write retried on rate_timer_) while the
+  // session's token bucket is empty.
+  bool rate_allows_write();
+  std::size_t batch_limit() const;
   void begin_closing(std::string why);
   void close(const std::string& why);
   void arm_timer(Clock::time_point deadline);
@@ -68,6 +73,7 @@ private:
 
   asio::ip::tcp::socket socket_;
   asio::steady_timer timer_;
+  asio::steady_timer rate_timer_; // the next write, when the token bucket is empty
   std::uint64_t id_;
   ConnectionManager& manager_;
   const Limits& limits_;
@@ -79,6 +85,8 @@ private:
   bool read_paused_ = false; // until pending_ drains: a client that sends faster than it reads waits
   Batch batch_;                     // the write in flight
   bool writing_ = false;
+  bool rate_waiting_ = false;          // rate_timer_ is armed
+  std::optional<TokenBucket> bucket_; // with --rate
   std::optional<std::string> closing_; // why, once the session is ending
   bool closed_ = false;
   Clock::time_point started_, last_activity_, close_deadline_;

@@ -15,6 +15,9 @@ struct Limits {
   std::chrono::milliseconds idle_timeout{30000}; // no byte read or written for this long ends a session
   std::chrono::milliseconds close_grace{2000};   // time a closing session has to flush its last frames
   bool release_sent_pages = true;               // see CatalogEntry::release_pages
+  // Bytes a second written to each session, everything counted (frames and
+  // their headers); 0: no limit. See token_bucket.hpp.
+  double rate_bytes_per_second = 0;
 };
 
 } // namespace dp::server

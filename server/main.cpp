@@ -2,9 +2,11 @@
 // dpstream clients over TCP.
 #include "catalog.hpp"
 #include "server.hpp"
+#include "token_bucket.hpp"
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 
@@ -28,11 +30,19 @@ int main(int argc, char** argv) {
       ->capture_default_str()->check(CLI::Range(std::size_t(4096), std::size_t(1) << 30));
   app.add_option("--piece-bytes", options.limits.max_piece_bytes, "largest chunk piece in one frame")
       ->capture_default_str()->check(CLI::Range(1u, 64u << 20));
+  app.add_option("--rate", options.limits.rate_bytes_per_second,
+                 "bytes a second written to each session (a token bucket of 50 ms; 0: no limit)")
+      ->capture_default_str()->check(CLI::Range(0.0, 1e12));
   app.add_flag("--keep-pages", keep_pages, "keep sent store pages resident (default: release them after sending)");
   CLI11_PARSE(app, argc, argv);
   options.limits.idle_timeout = std::chrono::milliseconds(std::int64_t(idle_seconds * 1000.0));
   options.limits.release_sent_pages = !keep_pages;
   options.handle_signals = true;
+  // Under a rate limit a piece fits the bucket, so a slow link's bursts stay short.
+  if (options.limits.rate_bytes_per_second > 0)
+    options.limits.max_piece_bytes = std::min<std::uint32_t>(
+        options.limits.max_piece_bytes,
+        std::uint32_t(dp::server::rate_bucket_bytes(options.limits.rate_bytes_per_second)));
 
   auto log = [](const std::string& line) { std::fprintf(stderr, "dpserve: %s\n", line.c_str()); };
   dp::Result<dp::server::Catalog> catalog =

@@ -74,6 +74,10 @@ void RequestHandler::handle(Session& session, const Message& message, Reply& rep
     if (session.phase != Phase::open) return unexpected();
     session.scheduler->cancel(std::get<Cancel>(message).chunks);
     return;
+  case MessageType::dropped:
+    if (session.phase != Phase::open) return unexpected();
+    session.scheduler->forget(std::get<Dropped>(message).chunks);
+    return;
   case MessageType::bye: reply.end = "client bye: " + std::get<Bye>(message).reason; return;
   default: return unexpected();
   }

@@ -21,6 +21,7 @@ const char* message_type_name(MessageType type) {
   case MessageType::error: return "error";
   case MessageType::bye: return "bye";
   case MessageType::view_done: return "view_done";
+  case MessageType::dropped: return "dropped";
   }
   return "unknown";
 }

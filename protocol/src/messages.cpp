@@ -189,6 +189,7 @@ void encode_payload(const View& m, PayloadWriter& w) {
   w.put(m.error_budget_pixels);
 }
 void encode_payload(const Cancel& m, PayloadWriter& w) { w.put_ids(m.chunks); }
+void encode_payload(const Dropped& m, PayloadWriter& w) { w.put_ids(m.chunks); }
 void encode_payload(const ErrorMessage& m, PayloadWriter& w) {
   w.put(std::uint16_t(m.code));
   w.put_string(m.text, k_max_text_bytes);
@@ -362,6 +363,12 @@ Result<Message> decode_cancel(PayloadReader& r) {
   return r.finish(std::move(m));
 }
 
+Result<Message> decode_dropped(PayloadReader& r) {
+  Dropped m;
+  r.get_ids(m.chunks, "chunks");
+  return r.finish(std::move(m));
+}
+
 Result<Message> decode_error(PayloadReader& r) {
   ErrorMessage m;
   std::uint16_t code = 0;
@@ -489,6 +496,7 @@ Result<Message> decode_message(const FrameView& frame) {
   case MessageType::error: return decode_error(r);
   case MessageType::bye: return decode_bye(r);
   case MessageType::view_done: return decode_view_done(r);
+  case MessageType::dropped: return decode_dropped(r);
   }
   return make_error(ErrorCode::unknown_type, "unknown message type " + std::to_string(int(frame.type)));
 }

@@ -186,6 +186,9 @@ void session_seeds(const std::filesystem::path& dir) {
   session_seed(dir, "stream_all", {hello, ListModels{}, OpenModel{"sphere8", {}}, prefetch, Bye{"done"}});
   session_seed(dir, "views_and_cancel", {hello, OpenModel{"nothing", {}}, OpenModel{"sphere8", {0, 3}}, front,
                                          Cancel{{2}}, Cancel{{}}, prefetch, ListModels{}});
+  // Protocol 3.1: nodes dropped by the client, sent again by the next View.
+  session_seed(dir, "views_and_dropped", {hello, OpenModel{"sphere8", {}}, front, Dropped{{0, 2, 999}}, Dropped{{}},
+                                          front, Bye{"done"}});
   session_seed(dir, "before_hello", {ListModels{}, hello});
   session_seed(dir, "bad_version", {Hello{k_protocol_major + 1, 0, 1u << 16, "future"}});
   session_seed(dir, "view_before_open", {hello, front});

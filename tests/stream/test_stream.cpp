@@ -6,6 +6,7 @@
 #include <dp/bytes.hpp>
 #include <dp/camera.hpp>
 #include <dp/codec.hpp>
+#include <dp/lod_select.hpp>
 #include <dp/net/view_spec.hpp>
 #include <dp/protocol/messages.hpp>
 
@@ -206,7 +207,7 @@ TEST(Stream, CloseUpSendsOnlyWhatItSeesThenALaterViewBringsTheRest) {
   }
 }
 
-TEST(Stream, LargestOnScreenComesFirst) {
+TEST(Stream, ArrivesInTheSelectionsFetchOrder) {
   RunningServer server;
   net::Receiver r(receiver_options(server.port()));
   r.start();
@@ -223,13 +224,11 @@ TEST(Stream, LargestOnScreenComesFirst) {
   // may queue them otherwise.
   std::sort(chunks.begin(), chunks.end(), [](const auto& a, const auto& b) { return a.arrival < b.arrival; });
   for (std::size_t i = 0; i < chunks.size(); ++i) ASSERT_EQ(chunks[i].arrival, i) << "arrivals count 0, 1, ...";
-  double previous = std::numeric_limits<double>::infinity();
-  for (const net::ReceivedChunk& c : chunks) {
-    const double radius = projected_radius_pixels(v.camera, glm::dvec3(c.info.bounds_min),
-                                                  glm::dvec3(c.info.bounds_max), v.viewport_height);
-    EXPECT_LE(radius, previous) << "chunk " << c.chunk;
-    previous = radius;
-  }
+  // The server sends dp::select_nodes' fetch order for the view, and nothing else.
+  const std::vector<ChunkInfo> table = r.model_info()->chunks;
+  const Selection selection = select_nodes(table, v.camera, v.viewport_height, {v.error_budget_pixels});
+  ASSERT_EQ(chunks.size(), selection.fetch.size());
+  for (std::size_t i = 0; i < chunks.size(); ++i) EXPECT_EQ(chunks[i].chunk, selection.fetch[i]) << i;
 }
 
 TEST(Stream, SixteenConcurrentClientsAllComplete) {

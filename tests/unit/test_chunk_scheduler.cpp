@@ -1,5 +1,6 @@
-// The per-session chunk order: needed chunks first and largest on screen
-// first, culled ones only when prefetching, nothing handed out twice.
+// The per-session chunk order: the selection's fetch order (coarse to fine,
+// then nearest first among equal errors), culled ones only when prefetching,
+// nothing handed out twice unless the client dropped it.
 #include "chunk_scheduler.hpp"
 
 #include <gtest/gtest.h>
@@ -113,6 +114,87 @@ TEST(ChunkScheduler, NewViewReordersAndCancelDrops) {
   s.cancel({});
   EXPECT_EQ(s.needed_remaining(), 0u);
   EXPECT_FALSE(s.next().has_value());
+}
+
+// A root (error 1) over two children (error 0.01) side by side along x, all
+// facing -y: far away the root is enough, close up the children replace it.
+std::vector<ChunkInfo> two_level_tree() {
+  std::vector<ChunkInfo> n(3);
+  for (std::uint32_t i = 0; i < 3; ++i) {
+    n[i].chunk_id = i;
+    n[i].dp_count = 10;
+    n[i].payload_bytes = 100;
+    n[i].cone_axis = {0.0f, -1.0f, 0.0f};
+    n[i].cone_cos = 0.9f;
+  }
+  n[0].bounds_min = {0.0f, 0.0f, 0.0f};
+  n[0].bounds_max = {4.0f, 0.1f, 1.0f};
+  n[0].geometric_error = 1.0f;
+  n[0].first_child = 1;
+  n[0].child_count = 2;
+  for (std::uint32_t i : {1u, 2u}) {
+    n[i].level = 1;
+    n[i].parent = 0;
+    n[i].geometric_error = 0.01f;
+    n[i].bounds_min = {2.0f * float(i - 1), 0.0f, 0.0f};
+    n[i].bounds_max = {2.0f * float(i), 0.1f, 1.0f};
+  }
+  EXPECT_TRUE(check_hierarchy(n, 2).ok());
+  return n;
+}
+
+TEST(ChunkScheduler, FarViewSendsOnlyTheRoot) {
+  const auto nodes = two_level_tree();
+  ChunkScheduler s(nodes);
+  // 1 unit of error at 10,000 units and 500 px, 30 degrees: well under a pixel.
+  protocol::View far = looking_at({2.0, -10000.0, 0.5}, {2.0, 0.0, 0.5});
+  far.camera.z_far = 20000.0;
+  s.set_view(far);
+  EXPECT_EQ(s.needed_remaining(), 1u);
+  EXPECT_EQ(drain(s), (std::vector<std::uint32_t>{0}));
+  EXPECT_FALSE(s.all_handed_out());
+  // Prefetch sends the rest after it.
+  far.flags = protocol::k_view_prefetch;
+  s.set_view(far);
+  EXPECT_EQ(s.needed_remaining(), 0u);
+  EXPECT_EQ(drain(s).size(), 2u);
+  EXPECT_TRUE(s.all_handed_out());
+}
+
+TEST(ChunkScheduler, CloseViewSendsCoarseToFineAndNothingElse) {
+  const auto nodes = two_level_tree();
+  ChunkScheduler s(nodes);
+  // Close enough to refine the root, both children in view: the root first, then its children.
+  const protocol::View v = looking_at({2.0, -6.0, 0.5}, {2.0, 0.0, 0.5});
+  s.set_view(v);
+  const std::vector<std::uint32_t> fetch = s.selection().fetch;
+  EXPECT_EQ(fetch, (std::vector<std::uint32_t>{0, 1, 2}));
+  EXPECT_EQ(s.needed_remaining(), 3u);
+  EXPECT_EQ(drain(s), fetch);
+  EXPECT_EQ(s.needed_remaining(), 0u);
+  // A larger error budget keeps the root only: nothing more to send.
+  protocol::View coarse = v;
+  coarse.error_budget_pixels = 1e6f;
+  s.set_view(coarse);
+  EXPECT_EQ(s.selection().cut, (std::vector<std::uint32_t>{0}));
+  EXPECT_EQ(s.needed_remaining(), 0u);
+}
+
+TEST(ChunkScheduler, DroppedNodesAreQueuedAgainByTheNextView) {
+  const auto nodes = two_level_tree();
+  ChunkScheduler s(nodes);
+  const protocol::View v = looking_at({2.0, -6.0, 0.5}, {2.0, 0.0, 0.5});
+  s.set_view(v);
+  EXPECT_EQ(drain(s).size(), 3u);
+  EXPECT_TRUE(s.all_handed_out());
+  const std::uint32_t dropped[] = {2, 0, 77}; // 77: outside the table, ignored
+  s.forget(dropped);
+  EXPECT_FALSE(s.all_handed_out());
+  EXPECT_FALSE(s.next().has_value()) << "not before a View asks again";
+  s.set_view(v);
+  EXPECT_EQ(s.needed_remaining(), 2u);
+  EXPECT_EQ(drain(s), (std::vector<std::uint32_t>{0, 2}));
+  EXPECT_EQ(s.handed_out(), 5u);
 }
 
 } // namespace

@@ -83,6 +83,7 @@ std::vector<Message> one_of_each(const std::vector<std::uint8_t>& piece) {
       ErrorMessage{Refusal::unknown_model, "no model 'kettle'"},
       Bye{"done"},
       ViewDone{7, 31},
+      Dropped{{9, 4, 12}},
   };
 }
 
@@ -259,8 +260,25 @@ TEST(Protocol, OverlongStringIsTooLarge) {
   EXPECT_EQ(decode_error_code(frame_of(MessageType::open_model, open)), ErrorCode::too_large);
 }
 
+TEST(Protocol, DroppedListsNodesAndRefusesLeftovers) {
+  // Protocol 3.1's Dropped: a u32 count and the node ids, nothing after them.
+  const std::vector<std::uint8_t> frame = encode(Dropped{{3, 1}});
+  const std::span<const std::uint8_t> payload = payload_of(frame);
+  ASSERT_EQ(payload.size(), 4u + 2 * 4);
+  Result<Message> m = decode_bytes(frame);
+  ASSERT_TRUE(m) << m.error().describe();
+  EXPECT_EQ(std::get<Dropped>(m.value()).chunks, (std::vector<std::uint32_t>{3, 1}));
+  std::vector<std::uint8_t> longer(payload.begin(), payload.end());
+  longer.push_back(0);
+  EXPECT_EQ(decode_error_code(frame_of(MessageType::dropped, longer)), ErrorCode::corrupt);
+  std::vector<std::uint8_t> shorter(payload.begin(), payload.end() - 1);
+  EXPECT_EQ(decode_error_code(frame_of(MessageType::dropped, shorter)), ErrorCode::truncated);
+  EXPECT_STREQ(message_type_name(MessageType::dropped), "dropped");
+  EXPECT_GE(k_protocol_minor, k_dropped_minor);
+}
+
 TEST(Protocol, HugeListCountIsTruncatedWithoutAllocating) {
-  for (MessageType type : {MessageType::cancel, MessageType::model_list}) {
+  for (MessageType type : {MessageType::cancel, MessageType::dropped, MessageType::model_list}) {
     std::vector<std::uint8_t> payload;
     ByteWriter w(payload);
     w.put(std::uint32_t(0xffffffffu));

@@ -41,8 +41,9 @@ enum class MessageType : std::uint8_t {
   error = 10,
   bye = 11,
   view_done = 12,
+  dropped = 13, // protocol 3.1
 };
-inline constexpr std::uint8_t k_max_message_type = 12;
+inline constexpr std::uint8_t k_max_message_type = 13;
 
 // "chunk", "view", ...; "unknown" for a value outside the enum.
 const char* message_type_name(MessageType type);

@@ -1,6 +1,8 @@
-// The dpstream wire messages (protocol 2.0) and their payload encodings.
-// 2.0 adds the store origin to ModelInfo (a 1.x peer would misread it, hence
-// the major bump) and says the View camera is in the model's frame.
+// The dpstream wire messages (protocol 3.1) and their payload encodings.
+// 2.0 added the store origin to ModelInfo (a 1.x peer would misread it, hence
+// the major bump) and says the View camera is in the model's frame; 3.0 the
+// node hierarchy in ModelInfo; 3.1 the Dropped message (a client sends it only
+// to a server whose Welcome says minor >= 1).
 // Pure functions: encode() builds a whole frame, decode_message() checks every
 // field of a frame's payload and names what is wrong.
 //
@@ -8,9 +10,12 @@
 //   Hello            -> Welcome, or Error(unsupported_version) and close
 //   ListModels       -> ModelList
 //   OpenModel        -> ModelInfo (the chunk table, no payloads), or Error(unknown_model)
-//   View             -> Chunk pieces, most useful first; ViewDone when every chunk
-//                       the view needs has been sent
+//   View             -> Chunk pieces in dp::select_nodes' fetch order (coarse to
+//                       fine) at the View's error budget; ViewDone when every node
+//                       of that fetch set has been sent (or was held already)
 //   Cancel           drops queued chunks (a chunk already started is finished)
+//   Dropped          (3.1) nodes the client no longer holds: sent again when a
+//                       later View needs them
 //   Bye              ends the session (either side may send it)
 // Chunk payloads travel in pieces of at most Welcome::max_piece_bytes, the
 // pieces of one chunk consecutive and in order; `chunk` is the chunk's index in
@@ -33,7 +38,8 @@
 namespace dp::protocol {
 
 inline constexpr std::uint16_t k_protocol_major = 3;
-inline constexpr std::uint16_t k_protocol_minor = 0;
+inline constexpr std::uint16_t k_protocol_minor = 1;
+inline constexpr std::uint16_t k_dropped_minor = 1; // the first minor version with Dropped
 inline constexpr std::size_t k_max_text_bytes = 1024;       // agent names, error texts, reasons
 inline constexpr std::uint32_t k_min_frame_cap = 4096;      // the least max_frame_bytes a peer may announce
 inline constexpr std::uint32_t k_max_viewport_pixels = 65536; // per side
@@ -101,8 +107,8 @@ struct View {
   // the chunk bounds the server culls with.
   Camera camera;
   std::uint32_t viewport_width = 0, viewport_height = 0;
-  // Largest screen-space error, in pixels, the client accepts: selects the
-  // level of detail once stores carry several levels (today every chunk has one).
+  // Largest screen-space error, in pixels, the client accepts: the
+  // sse_pixels of the dp::select_nodes the server runs for this view.
   float error_budget_pixels = 1.0f;
 };
 bool operator==(const View& a, const View& b);
@@ -153,8 +159,15 @@ struct ViewDone {
   friend bool operator==(const ViewDone&, const ViewDone&) = default;
 };
 
+// Nodes the client has evicted (protocol 3.1): the server counts them as not
+// sent, so a later View that needs them queues them again.
+struct Dropped {
+  std::vector<std::uint32_t> chunks;
+  friend bool operator==(const Dropped&, const Dropped&) = default;
+};
+
 using Message = std::variant<Hello, Welcome, ListModels, ModelList, OpenModel, ModelInfo, View, Chunk, Cancel,
-                             ErrorMessage, Bye, ViewDone>;
+                             ErrorMessage, Bye, ViewDone, Dropped>;
 
 MessageType message_type(const Message& message);
 
