@@ -41,6 +41,8 @@ public:
   std::uint32_t needed_remaining() const { return needed_remaining_; }
   std::uint32_t handed_out() const { return handed_out_; }
   bool all_handed_out() const { return sent_count_ == sent_.size(); }
+  // Whether the chunk counts as sent (or held by the client); false out of the table.
+  bool sent(std::uint32_t chunk) const { return chunk < sent_.size() && sent_[chunk]; }
   // The latest view's selection (empty before the first View).
   const Selection& selection() const { return selection_; }
 

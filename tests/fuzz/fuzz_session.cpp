@@ -2,7 +2,8 @@
 // (server/session_machine.hpp): the bytes a client sends, against a catalog
 // of one small store with one damaged chunk. The session must never crash,
 // answer only with frames that decode, stop answering once a reply ends it,
-// send each chunk at most once in contiguous pieces no larger than it
+// send each chunk at most once (again only after the client said it dropped
+// it) in contiguous pieces no larger than it
 // negotiated, and buffer no more than one frame under the cap plus one read.
 //
 // Input: byte 0 picks the read sizes (1 + its low 6 bits, times 61) and the
@@ -115,6 +116,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     machine.received(n, reply);
     for (const SharedFrame& f : reply.frames) check_frame(*f);
     if (reply.end && !machine.ended()) fail("a reply ended the session but the machine goes on");
+    // A chunk the client said it dropped (protocol 3.1) may be sent again, from its start.
+    if (const auto& scheduler = machine.session().scheduler)
+      for (std::uint32_t c = 0; c < chunk_count; ++c)
+        if (done[c] && !scheduler->sent(c)) done[c] = false, sent_bytes[c] = 0;
     for (;;) {
       Output out = machine.next_output();
       if (std::holds_alternative<std::monostate>(out)) break;
