@@ -3,7 +3,7 @@ include(GoogleTest)
 # All unit tests in one binary: one link step, one discovery pass.
 file(GLOB unit_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
 add_executable(dp_unit_tests ${unit_sources})
-target_link_libraries(dp_unit_tests PRIVATE dp_mesh dp_builder dp_simplify dp_client dp_protocol dp_server GTest::gtest_main)
+target_link_libraries(dp_unit_tests PRIVATE dp_mesh dp_builder dp_simplify dp_client dp_net dp_protocol dp_server GTest::gtest_main)
 target_compile_definitions(dp_unit_tests PRIVATE DP_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/data/models")
 gtest_discover_tests(dp_unit_tests TEST_FILTER "-SimplifyTeapot.*:CurvatureCloud.*" PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
@@ -54,6 +54,9 @@ add_test(NAME stream.dpserve COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stream/tes
 set_tests_properties(stream.dpserve PROPERTIES LABELS stream TIMEOUT 300)
 add_test(NAME stream.view COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stream/test_view_stream.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(stream.view PROPERTIES LABELS stream TIMEOUT 300)
+# A hierarchy streamed by its cut: equals the local cut, no hole once whole, memory budget, far camera.
+add_test(NAME stream.cut COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stream/test_view_cut.sh ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties(stream.cut PROPERTIES LABELS stream TIMEOUT 600)
 # The window under an Xvfb the test starts: streamed pictures, keys, title.
 add_test(NAME stream.window COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stream/test_view_window.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(stream.window PROPERTIES LABELS "stream;window" TIMEOUT 300)

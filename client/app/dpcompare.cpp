@@ -64,7 +64,8 @@ int main(int argc, char** argv) {
          {"foreground_pixels", c.value().foreground_pixels},
          {"interior_pixels", c.value().interior_pixels},
          {"reference_pixels", c.value().reference_pixels},
-         {"hole_pixels", c.value().hole_pixels}};
+         {"hole_pixels", c.value().hole_pixels},
+         {"interior_hole_pixels", c.value().interior_hole_pixels}};
   }
   if (json) {
     std::cout << j.dump() << "\n";

@@ -12,7 +12,10 @@
 #include <dp/codec.hpp>
 #include <dp/mesh_io.hpp>
 #include <dp/model_io.hpp>
+#include <dp/lod_select.hpp>
+#include <dp/net/cut_draw.hpp>
 #include <dp/net/endpoint.hpp>
+#include <dp/net/node_cache.hpp>
 #include <dp/net/receiver.hpp>
 #include <dp/render/frame_timing.hpp>
 #include <dp/render/gl_context.hpp>
@@ -72,7 +75,7 @@ struct Options {
   std::string store, model, out, stats, normals_out, size = "800x600", shading = "dp", light = "both";
   std::string eye, target, up = "z", view = "three-quarter", light_position;
   std::string connect, progress_dir;
-  double fov = 40.0, timeout = 60.0;
+  double fov = 40.0, timeout = 60.0, sse = 1.0, memory_mb = 0.0, orbit = 0.0;
   int frames = 1, maps = 256, map_size = 32, reference_grid = 96, chunks_per_frame = 0;
   float shininess = 32.0f;
   bool headless = false, moving_light = false, reconnect = false, until_complete = false;
@@ -98,6 +101,14 @@ void add_options(CLI::App& app, Options& o) {
                  "with --connect: add at most this many received chunks per frame (0: all; shows the "
                  "progression on a fast link)")
       ->capture_default_str()->check(CLI::Range(0, 1000000));
+  app.add_option("--sse", o.sse,
+                 "of a hierarchy: draw (and, with --connect, fetch) the cut whose nodes project at most this many "
+                 "pixels of geometric error (dp::select_nodes)")
+      ->capture_default_str()->check(CLI::Range(1e-3, 1e6));
+  app.add_option("--memory-mb", o.memory_mb,
+                 "with --connect: hold at most this many MiB of decoded DPs (72 bytes each); nodes outside the cut "
+                 "are evicted, least recently drawn first, and fetched again when needed (0: no limit)")
+      ->capture_default_str()->check(CLI::Range(0.0, 1e6));
   app.add_flag("--until-complete", o.until_complete,
                "with --connect: stop once the whole model is drawn (what a headless run does by default; "
                "closes a window)");
@@ -118,6 +129,10 @@ void add_options(CLI::App& app, Options& o) {
   app.add_option("--fov", o.fov, "vertical field of view, degrees")->capture_default_str()->check(CLI::Range(1.0, 170.0));
   app.add_option("--light-position", o.light_position, "point light x,y,z, world coordinates (default: above right of the eye)");
   app.add_flag("--moving-light", o.moving_light, "turn the light 10 degrees about the view's up axis every frame");
+  app.add_option("--orbit", o.orbit,
+                 "turn the camera this many degrees about its up axis through the target every frame (a "
+                 "headless stream then runs for --frames, not until its cut is complete)")
+      ->capture_default_str()->check(CLI::Range(-180.0, 180.0));
   app.add_option("--shininess", o.shininess, "Blinn-Phong exponent")->capture_default_str()->check(CLI::Range(1.0, 10000.0));
   app.add_option("--frames", o.frames, "frames to draw (timings are their median); a window stays open until closed unless given")
       ->capture_default_str()->check(CLI::Range(1, 100000));
@@ -149,6 +164,10 @@ void validate(Options& o) {
   if (o.headless && o.out.empty() && o.stats.empty() && o.normals_out.empty() && o.progress_dir.empty())
     fail("--headless needs --out, --stats, --normals-out or --progress-dir");
   if (o.until_complete && !o.streaming()) fail("--until-complete needs --connect");
+  if (o.memory_mb > 0 && !o.streaming()) fail("--memory-mb needs --connect");
+  if (o.orbit != 0.0 && o.streaming() && o.headless && !o.frames_given)
+    fail("--orbit with --connect --headless needs --frames (the stream never settles)");
+  if (o.memory_mb > 0 && o.chunks_per_frame > 0) fail("--memory-mb and --chunks-per-frame do not go together");
   if (!parse_up_axis(o.up) && !parse_vec3(o.up)) fail("--up must be x, y, z or three finite numbers x,y,z, got '" + o.up + "'");
   if (!o.progress_dir.empty()) {
     std::error_code ec;
@@ -166,12 +185,34 @@ struct StreamFrame {
   std::uint64_t bytes_held = 0; // payload bytes of the chunks drawn: what the picture is made of
   std::size_t chunks = 0;
   std::uint64_t dps = 0;
+  double worst_error_pixels = 0; // of the nodes drawn (cut mode)
+  std::uint64_t memory_held = 0; // bytes (cut mode, node_cache.hpp)
+  bool whole = false;            // no hole in the cut (cut mode)
 };
 
 bool same_camera(const Camera& a, const Camera& b) {
   return a.eye == b.eye && a.target == b.target && a.up == b.up && a.fov_y_degrees == b.fov_y_degrees &&
          a.aspect == b.aspect;
 }
+
+// The largest projected error of the nodes drawn, in pixels.
+double worst_error(std::span<const ChunkInfo> nodes, std::span<const std::uint32_t> drawn, const Camera& camera,
+                   int height) {
+  double worst = 0;
+  for (std::uint32_t i : drawn) worst = std::max(worst, projected_error_pixels(nodes[i], camera, height));
+  return worst;
+}
+
+// Chunk ids (the renderer's keys) of table indices.
+std::vector<std::uint32_t> chunk_ids(std::span<const ChunkInfo> nodes, std::span<const std::uint32_t> indices) {
+  std::vector<std::uint32_t> ids;
+  ids.reserve(indices.size());
+  for (std::uint32_t i : indices) ids.push_back(nodes[i].chunk_id);
+  return ids;
+}
+
+// Whether a store's nodes are drawn as a cut (a hierarchy) or all of them (one level).
+bool draws_cut(const StoreHeader& header) { return header.level_count > 1; }
 
 class Stream {
 public:
@@ -196,35 +237,39 @@ public:
       }
       receiver_->chunks().wait(std::chrono::milliseconds(50));
     }
+    cut_mode_ = draws_cut(info_->header) || o.memory_mb > 0;
+    cache_.emplace(info_->chunks, std::uint64_t(o.memory_mb * 1024.0 * 1024.0));
+    in_renderer_.assign(info_->chunks.size(), false);
   }
   // Ends the session (a Bye), so --stats reports its final state.
   void stop() { receiver_->stop(); }
 
   const protocol::ModelInfo& info() const { return *info_; }
 
-  // Adds what arrived (at most --chunks-per-frame) and sends a View when the camera moved.
+  // Adds what arrived (at most --chunks-per-frame), draws the cut's draw set
+  // (cut mode) and sends a View when the camera or the threshold changed.
   void update(Renderer& renderer, const Camera& world, const glm::dvec3& origin, int width, int height) {
+    const Camera camera = relative_camera(world, origin);
+    if (cut_mode_ && (!selected_for_ || !same_camera(*selected_for_, world) || selected_height_ != height))
+      select(camera, height, world);
     // Draining never blocks: take() only swaps a vector under the queue's lock.
     for (net::ReceivedChunk& c : receiver_->chunks().take()) pending_.push_back(std::move(c));
     const std::size_t n = o_.chunks_per_frame > 0 ? std::min<std::size_t>(pending_.size(), o_.chunks_per_frame)
                                                   : pending_.size();
     for (std::size_t i = 0; i < n; ++i) {
-      // Of a hierarchy the finest level is drawn; coarser nodes are held only.
-      if (pending_[i].info.level + 1u == info_->header.level_count)
-        check(renderer.add_chunk(pending_[i].info.chunk_id, pending_[i].info, pending_[i].dps));
+      if (cut_mode_) admit(renderer, pending_[i], camera);
+      else check(renderer.add_chunk(pending_[i].info.chunk_id, pending_[i].info, pending_[i].dps));
       bytes_held_ += pending_[i].info.payload_bytes;
     }
     pending_.erase(pending_.begin(), pending_.begin() + std::ptrdiff_t(n));
-    if (!view_sent_ || !same_camera(*view_sent_, world)) {
-      protocol::View v;
-      v.sequence = ++view_sequence_;
-      v.flags = protocol::k_view_prefetch; // the rest of the model follows what this view needs
-      v.camera = relative_camera(world, origin);
-      v.viewport_width = std::uint32_t(width);
-      v.viewport_height = std::uint32_t(height);
-      receiver_->send_view(v);
-      view_sent_ = world;
+    if (cut_mode_) {
+      draw_ = net::draw_set(info_->chunks, selection_.selection, in_renderer_, camera);
+      renderer.set_drawn(chunk_ids(info_->chunks, draw_.nodes));
+      cache_->mark_drawn(draw_, ++frame_);
+      worst_ = worst_error(info_->chunks, draw_.nodes, camera, height);
     }
+    const bool resend = starved_ && Clock::now() - view_time_ > std::chrono::milliseconds(250);
+    if (!view_sent_ || !same_camera(*view_sent_, world) || resend) send_view(camera, width, height, world);
     stats_ = receiver_->stats();
     for (; losses_reported_ < stats_.losses.size(); ++losses_reported_)
       std::fprintf(stderr, "dpview: connection to %s lost (%s); reconnecting\n", o_.connect.c_str(),
@@ -235,10 +280,12 @@ public:
   // (exit_status says why: 0 complete, 1 connection lost, 2 timed out).
   bool after_frame(const Renderer& renderer, bool windowed, int& exit_status) {
     const double now = std::chrono::duration<double>(Clock::now() - t_connect_).count();
-    frames_.push_back({now, stats_.bytes_received, bytes_held_, renderer.chunk_count(), renderer.dp_count()});
-    if (!seconds_to_first_frame_ && renderer.dp_count() > 0) seconds_to_first_frame_ = now;
-    const LevelRange finest = level_range(info_->chunks, info_->header.level_count - 1);
-    const bool complete = renderer.chunk_count() == finest.end - finest.first;
+    const std::uint64_t dps = cut_mode_ ? drawn_dps() : renderer.dp_count();
+    frames_.push_back({now, stats_.bytes_received, bytes_held_, cut_mode_ ? draw_.nodes.size() : renderer.chunk_count(),
+                       dps, worst_, memory_held(), cut_mode_ && draw_.whole});
+    if (!seconds_to_first_frame_ && dps > 0) seconds_to_first_frame_ = now;
+    if (cut_mode_ && draw_.whole && !seconds_to_whole_) seconds_to_whole_ = now;
+    const bool complete = cut_mode_ ? draw_.final && pending_.empty() : renderer.chunk_count() == info_->chunks.size();
     if (complete && !seconds_to_complete_) seconds_to_complete_ = now;
     if (!complete && pending_.empty() && receiver_->state() == net::ReceiverState::failed && !failure_reported_) {
       std::fprintf(stderr, "dpview: error: connection to %s lost: %s; holding %zu of %zu chunks%s\n",
@@ -248,7 +295,7 @@ public:
       exit_status = 1;
       if (!windowed) return true;
     }
-    if (complete) return !windowed || o_.until_complete;
+    if (complete) return (!windowed && o_.orbit == 0.0) || o_.until_complete;
     if (!windowed && Clock::now() > deadline_) {
       std::fprintf(stderr, "dpview: error: timed out after %g s holding %zu of %zu chunks\n", o_.timeout,
                    renderer.chunk_count(), info_->chunks.size());
@@ -262,9 +309,81 @@ public:
 
   std::uint64_t bytes_received() const { return stats_.bytes_received; }
   bool connection_lost() const { return failure_reported_; }
+  bool cut_mode() const { return cut_mode_; }
+  double worst_error_pixels() const { return worst_; }
+  std::uint64_t memory_held() const { return cache_->bytes_held(); }
   nlohmann::json json(const Renderer& renderer) const;
 
 private:
+  // The cut for the camera: at --sse, or coarser so that it fits half the
+  // memory budget (the other half holds the nodes standing in while the
+  // cut's nodes arrive), the threshold sent in the View.
+  void select(const Camera& camera, int height, const Camera& world) {
+    selection_ = net::select_within(info_->chunks, camera, height, float(o_.sse), cache_->budget() / 2);
+    if (!selection_.fits && !warned_budget_) {
+      std::fprintf(stderr, "dpview: warning: --memory-mb %g is below the coarsest cut's %.1f MB\n", o_.memory_mb,
+                   double(selection_.selection.dps * sizeof(DifferentialPoint)) / (1024.0 * 1024.0) * 2.0);
+      warned_budget_ = true;
+    }
+    selected_for_ = world;
+    selected_height_ = height;
+  }
+
+  // A node arrived: room is made for it under the budget (evicting replaced
+  // nodes, each forgotten by the receiver) or it is refused, to ask again.
+  void admit(Renderer& renderer, const net::ReceivedChunk& c, const Camera& camera) {
+    const std::vector<ChunkInfo>& nodes = info_->chunks;
+    const net::DrawSet now = net::draw_set(nodes, selection_.selection, in_renderer_, camera);
+    const std::optional<std::vector<std::uint32_t>> evicted = cache_->make_room(c.chunk, selection_.selection, now);
+    if (!evicted) {
+      receiver_->forget({c.chunk}, false);
+      untold_.push_back(c.chunk);
+      starved_ = true;
+      ++refused_;
+      return;
+    }
+    for (std::uint32_t e : *evicted) {
+      renderer.remove_chunk(nodes[e].chunk_id);
+      in_renderer_[e] = false;
+      untold_.push_back(e);
+    }
+    if (!evicted->empty()) receiver_->forget(*evicted, false);
+    check(renderer.add_chunk(c.info.chunk_id, c.info, c.dps));
+    cache_->hold(c.chunk);
+    in_renderer_[c.chunk] = true;
+  }
+
+  // Tells the server which evicted nodes the picture wants again (only
+  // those: a replaced node sent again would only be evicted again), then the View.
+  void send_view(const Camera& camera, int width, int height, const Camera& world) {
+    if (cut_mode_ && !untold_.empty()) {
+      const std::vector<std::uint32_t> wanted = net::nodes_wanted(info_->chunks, selection_.selection, in_renderer_);
+      std::vector<std::uint32_t> tell, keep;
+      for (std::uint32_t c : untold_)
+        (std::find(wanted.begin(), wanted.end(), c) != wanted.end() ? tell : keep).push_back(c);
+      if (!tell.empty()) receiver_->forget(tell, true);
+      untold_ = std::move(keep);
+    }
+    protocol::View v;
+    v.sequence = ++view_sequence_;
+    // One level: the rest of the model follows what this view needs. A cut: only what it needs.
+    v.flags = cut_mode_ ? 0u : std::uint32_t(protocol::k_view_prefetch);
+    v.camera = camera;
+    v.viewport_width = std::uint32_t(width);
+    v.viewport_height = std::uint32_t(height);
+    v.error_budget_pixels = cut_mode_ ? selection_.sse_pixels : float(o_.sse);
+    receiver_->send_view(v);
+    view_sent_ = world;
+    view_time_ = Clock::now();
+    starved_ = false;
+  }
+
+  std::uint64_t drawn_dps() const {
+    std::uint64_t n = 0;
+    for (std::uint32_t i : draw_.nodes) n += info_->chunks[i].dp_count;
+    return n;
+  }
+
   const Options& o_;
   std::unique_ptr<net::Receiver> receiver_;
   std::optional<protocol::ModelInfo> info_;
@@ -272,13 +391,25 @@ private:
   const Clock::time_point deadline_ = t_connect_ + std::chrono::milliseconds(std::int64_t(o_.timeout * 1000.0));
   std::vector<net::ReceivedChunk> pending_; // received, not yet added (--chunks-per-frame)
   std::optional<Camera> view_sent_;
+  Clock::time_point view_time_;
   std::uint32_t view_sequence_ = 0;
   net::ReceiverStats stats_;
   std::vector<StreamFrame> frames_;
   std::uint64_t bytes_held_ = 0;
-  std::optional<double> seconds_to_first_frame_, seconds_to_complete_;
+  std::optional<double> seconds_to_first_frame_, seconds_to_whole_, seconds_to_complete_;
   std::size_t losses_reported_ = 0;
   bool failure_reported_ = false;
+  // Cut mode (a hierarchy, or --memory-mb): what is selected, held and drawn.
+  bool cut_mode_ = false, starved_ = false, warned_budget_ = false;
+  net::MemorySelection selection_;
+  std::optional<Camera> selected_for_;
+  int selected_height_ = 0;
+  std::optional<net::NodeCache> cache_;
+  std::vector<bool> in_renderer_;
+  net::DrawSet draw_;
+  std::vector<std::uint32_t> untold_; // evicted or refused, the server not yet told
+  std::uint64_t frame_ = 0, refused_ = 0;
+  double worst_ = 0;
 };
 
 nlohmann::json Stream::json(const Renderer& renderer) const {
@@ -287,24 +418,42 @@ nlohmann::json Stream::json(const Renderer& renderer) const {
   nlohmann::json frames = nlohmann::json::array();
   for (const StreamFrame& f : frames_)
     frames.push_back({{"seconds", f.seconds}, {"bytes_received", f.bytes_received}, {"bytes_held", f.bytes_held},
-                      {"chunks", f.chunks}, {"dps", f.dps}});
+                      {"chunks", f.chunks}, {"dps", f.dps}, {"worst_error_pixels", f.worst_error_pixels},
+                      {"memory_held_bytes", f.memory_held}, {"whole", f.whole}});
   const std::uint64_t raw = renderer.dp_count() * k_raw_dp_bytes;
-  return {{"connect", o_.connect},
-          {"model", o_.model},
-          {"state", net::receiver_state_name(receiver_->state())},
-          {"model_dps", info_->header.dp_count},
-          {"model_chunks", info_->chunks.size()},
-          {"bytes_received", r.bytes_received},
-          {"raw_bytes", raw},
-          {"wire_over_raw", raw ? double(r.bytes_received) / double(raw) : 0.0},
-          {"connections", r.connections},
-          {"losses", r.losses},
-          {"seconds_to_model_info", optional_json(r.seconds_to_model_info)},
-          {"seconds_to_first_chunk", optional_json(r.seconds_to_first_chunk)},
-          {"seconds_to_all_chunks_received", optional_json(r.seconds_to_complete)},
-          {"seconds_to_first_frame", optional_json(seconds_to_first_frame_)},
-          {"seconds_to_complete", optional_json(seconds_to_complete_)},
-          {"stream_frames", frames}};
+  nlohmann::json j = {{"connect", o_.connect},
+                      {"model", o_.model},
+                      {"state", net::receiver_state_name(receiver_->state())},
+                      {"model_dps", info_->header.dp_count},
+                      {"model_chunks", info_->chunks.size()},
+                      {"bytes_received", r.bytes_received},
+                      {"raw_bytes", raw},
+                      {"wire_over_raw", raw ? double(r.bytes_received) / double(raw) : 0.0},
+                      {"connections", r.connections},
+                      {"losses", r.losses},
+                      {"seconds_to_model_info", optional_json(r.seconds_to_model_info)},
+                      {"seconds_to_first_chunk", optional_json(r.seconds_to_first_chunk)},
+                      {"seconds_to_all_chunks_received", optional_json(r.seconds_to_complete)},
+                      {"seconds_to_first_frame", optional_json(seconds_to_first_frame_)},
+                      {"seconds_to_complete", optional_json(seconds_to_complete_)},
+                      {"stream_frames", frames}};
+  if (!cut_mode_) return j;
+  const Selection& s = selection_.selection;
+  j.update({{"cut_mode", true},
+            {"sse_pixels", selection_.sse_pixels},
+            {"worst_error_pixels", worst_},
+            {"cut_nodes", s.cut.size()},
+            {"cut_dps", s.dps},
+            {"cut_complete", draw_.final},
+            {"drawn_nodes", draw_.nodes.size()},
+            {"seconds_to_whole", optional_json(seconds_to_whole_)},
+            {"memory_budget_bytes", cache_->budget()},
+            {"memory_held_bytes", cache_->bytes_held()},
+            {"memory_held_max_bytes", cache_->max_bytes_held()},
+            {"evictions", cache_->evictions()},
+            {"refused", refused_},
+            {"chunks_dropped", r.chunks_dropped}});
+  return j;
 }
 
 // ---- Scene: what is drawn, in which frame, from where -------------------
@@ -401,16 +550,28 @@ Camera initial_camera(const Options& o, const Scene& scene) {
   return camera;
 }
 
+// Every node of the store into the renderer: a single level is drawn whole,
+// a hierarchy by its cut (draw_local_cut, every frame).
 void add_store_chunks(const Scene& scene, Renderer& renderer) {
   if (!scene.store) return;
   std::vector<DifferentialPoint> dps;
   const StoreView& view = scene.store->view();
-  // Of a hierarchy, the finest level.
-  const LevelRange finest = level_range(view.chunks(), view.header().level_count - 1);
-  for (std::size_t i = finest.first; i < finest.end; ++i) {
+  for (std::size_t i = 0; i < view.chunks().size(); ++i) {
     check(dp::decode_chunk(view, i, dps));
     check(renderer.add_chunk(view.chunks()[i].chunk_id, view.chunks()[i], dps));
   }
+}
+
+// Of a local hierarchy, the cut at --sse (as a View would carry it, a float):
+// drawn alone. Returns its worst projected error in pixels (0 for one level).
+double draw_local_cut(const Options& o, const Scene& scene, Renderer& renderer, const Camera& camera, int height) {
+  if (!scene.store || !draws_cut(*scene.header)) return 0.0;
+  const std::span<const ChunkInfo> nodes = scene.store->view().chunks();
+  SelectionParams params;
+  params.sse_pixels = double(float(o.sse));
+  const Selection cut = select_nodes(nodes, camera, height, params);
+  renderer.set_drawn(chunk_ids(nodes, cut.cut));
+  return cut.worst_error_pixels;
 }
 
 // ---- Controls: what the window's input does -----------------------------
@@ -460,7 +621,7 @@ private:
 };
 
 std::string window_title(const Options& o, const Scene& scene, const Renderer& renderer, const FrameSettings& settings,
-                         const FrameStats& last, double fps) {
+                         const FrameStats& last, double fps, double worst_error_pixels) {
   char text[512];
   std::string held;
   if (scene.stream) {
@@ -471,6 +632,15 @@ std::string window_title(const Options& o, const Scene& scene, const Renderer& r
                   total ? 100.0 * double(renderer.dp_count()) / double(total) : 100.0,
                   scene.stream->connection_lost() ? " (connection lost)" : "");
     held = text;
+  }
+  // Of a cut: the level of detail reached, and (streaming) the memory held.
+  if (scene.stream && scene.stream->cut_mode()) {
+    std::snprintf(text, sizeof text, "worst error %.2f px, %.1f MiB held - ", worst_error_pixels,
+                  double(scene.stream->memory_held()) / (1024.0 * 1024.0));
+    held += text;
+  } else if (!scene.stream && scene.header && draws_cut(*scene.header)) {
+    std::snprintf(text, sizeof text, "worst error %.2f px - ", worst_error_pixels);
+    held += text;
   }
   std::snprintf(text, sizeof text, "dpview: %s%s, %s light - %llu drawn, %.1f fps, %.1f ms (GPU %.1f ms)", held.c_str(),
                 path_name(settings.path), light_mode_name(settings.light),
@@ -615,8 +785,14 @@ int run(Options& o) {
         camera.aspect = double(width) / height;
       }
     }
+    if (o.orbit != 0.0 && frame > 0) {
+      camera.eye = camera.target + glm::dvec3(glm::rotate(glm::dmat4(1.0), glm::radians(o.orbit), camera.up) *
+                                              glm::dvec4(camera.eye - camera.target, 0.0));
+      fit_depth_range(camera, scene.lo, scene.hi);
+    }
     if (scene.stream) scene.stream->update(renderer, camera, scene.origin, width, height);
     const Camera drawn = relative_camera(camera, scene.origin);
+    const double local_worst = draw_local_cut(o, scene, renderer, drawn, height);
     settings.light_position = fixed_light ? glm::vec3(*fixed_light - scene.origin)
                                           : frame_light_position(drawn, frame, controls.moving_light);
     Result<FrameStats> stats = renderer.draw(drawn, settings, width, height);
@@ -626,7 +802,8 @@ int run(Options& o) {
     if (window) {
       renderer.present(width, height);
       window->swap_buffers();
-      window->set_title(window_title(o, scene, renderer, settings, outputs.last, rate.tick()));
+      window->set_title(window_title(o, scene, renderer, settings, outputs.last, rate.tick(),
+                                     scene.stream ? scene.stream->worst_error_pixels() : local_worst));
     }
     if (stop) break;
   }

@@ -1,6 +1,6 @@
 # dp_net: the client's network receiver, no GL. dpfetch: a headless client
 # that streams a model with it and can write what it received as a store.
-add_library(dp_net STATIC src/endpoint.cpp src/receiver.cpp src/view_spec.cpp)
+add_library(dp_net STATIC src/cut_draw.cpp src/endpoint.cpp src/node_cache.cpp src/receiver.cpp src/view_spec.cpp)
 add_library(dp::net ALIAS dp_net)
 set_target_properties(dp_net PROPERTIES EXPORT_NAME net)
 target_include_directories(dp_net PUBLIC

@@ -54,6 +54,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> view_specs;
   bool visible_only = false, reconnect = false, quiet = false;
   double timeout_seconds = 60.0;
+  float sse = 1.0f;
   int clients = 1;
   app.add_option("HOST:PORT", endpoint, "the server")->required();
   app.add_option("MODEL", model, "model name, as dpserve lists it")->required();
@@ -63,6 +64,9 @@ int main(int argc, char** argv) {
   app.add_option("--up", up, "the model's up axis for the named views: x, y or z")->capture_default_str()
       ->check(CLI::IsMember({"x", "y", "z"}));
   app.add_flag("--visible-only", visible_only, "stop once the last view's chunks have arrived");
+  app.add_option("--sse", sse, "pixels of projected error the views accept: the server selects a hierarchy's "
+                               "nodes for it (dp::select_nodes)")
+      ->capture_default_str()->check(CLI::Range(1e-3, 1e6));
   app.add_flag("--reconnect", reconnect, "retry a lost connection with backoff, asking only for missing chunks");
   app.add_option("--timeout", timeout_seconds, "give up after this many seconds")->capture_default_str();
   app.add_option("--clients", clients, "concurrent sessions (throughput measurement)")
@@ -129,6 +133,7 @@ int main(int argc, char** argv) {
               return 1;
             }
             v.value().sequence = std::uint32_t(i + 1);
+            v.value().error_budget_pixels = sse;
             if (i + 1 == view_specs.size() && !visible_only) v.value().flags |= dp::protocol::k_view_prefetch;
             f.views.push_back(v.value());
           }

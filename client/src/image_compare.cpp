@@ -100,6 +100,7 @@ Result<ImageComparison> compare_images(const Image& test, const Image& reference
     if (fg_r && !fg_t) ++c.hole_pixels;
     if (interior[i]) {
       ++c.interior_pixels;
+      c.interior_hole_pixels += !fg_t;
       sq_interior += sq;
       c.max_abs_interior = std::max(c.max_abs_interior, max_diff);
     }

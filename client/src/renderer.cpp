@@ -172,6 +172,7 @@ struct Chunk {
   double splat_reach = 0;     // the same for the splat square's corners
   glm::dvec3 cone_axis{0.0, 0.0, 1.0};
   double cone_cos = -1.0;
+  bool drawn = true; // see set_drawn
 };
 
 class GlRenderer final : public Renderer {
@@ -181,6 +182,12 @@ public:
   Status add_chunk(std::uint32_t chunk_id, const ChunkInfo& info, std::span<const DifferentialPoint> dps) override;
   void remove_chunk(std::uint32_t chunk_id) override { chunks_.erase(chunk_id); }
   std::size_t chunk_count() const override { return chunks_.size(); }
+  void set_drawn(std::span<const std::uint32_t> chunk_ids) override {
+    for (auto& [id, c] : chunks_) c.drawn = false;
+    for (std::uint32_t id : chunk_ids)
+      if (auto it = chunks_.find(id); it != chunks_.end()) it->second.drawn = true;
+    draw_all_ = false;
+  }
   std::uint64_t dp_count() const override {
     std::uint64_t n = 0;
     for (const auto& [id, c] : chunks_) n += c.count;
@@ -212,6 +219,7 @@ private:
 
   RendererConfig config_;
   std::map<std::uint32_t, Chunk> chunks_;
+  bool draw_all_ = true; // until set_drawn is called
   std::map<std::string, GlName> programs_;
   GlName dp_vao_, splat_vao_, reference_vao_, empty_vao_;
   GlName normal_maps_, splat_kernel_;
@@ -347,6 +355,7 @@ Status GlRenderer::add_chunk(std::uint32_t chunk_id, const ChunkInfo& info, std:
     c.dps = GlName::create(GlName::buffer);
     glNamedBufferStorage(c.dps.id(), GLsizeiptr(dps.size_bytes()), dps.data(), 0);
   }
+  c.drawn = draw_all_;
   chunks_[chunk_id] = std::move(c);
   return {};
 }
@@ -431,7 +440,7 @@ void GlRenderer::draw_chunks(GLuint vao, bool splats, const Camera& camera, Fram
   const Frustum frustum = make_frustum(camera);
   glBindVertexArray(vao);
   for (auto& [id, c] : chunks_) {
-    if (c.count == 0) continue;
+    if (c.count == 0 || !(draw_all_ || c.drawn)) continue;
     const double reach = splats ? c.splat_reach : c.rectangle_reach;
     const glm::dvec3 lo = c.lo - reach, hi = c.hi + reach;
     if (box_outside_frustum(frustum, lo, hi)) {

@@ -168,7 +168,14 @@ TEST(ImageCompare, PsnrOfAConstantOffsetAndHoles) {
   ASSERT_TRUE(h.ok());
   EXPECT_EQ(h.value().hole_pixels, 10u);
   EXPECT_NEAR(h.value().holes, 10.0 / 1200.0, 1e-12);
+  EXPECT_EQ(h.value().interior_hole_pixels, 10u);
   EXPECT_LT(h.value().ssim, 1.0);
+  // One more at the silhouette's corner: a hole, not one inside the silhouette.
+  holed.rgba[3] = 0;
+  h = compare_images(holed, reference);
+  ASSERT_TRUE(h.ok());
+  EXPECT_EQ(h.value().hole_pixels, 11u);
+  EXPECT_EQ(h.value().interior_hole_pixels, 10u);
   EXPECT_EQ(compare_images(solid(4, 4, 0), reference).error().code, ErrorCode::invalid_argument);
   EXPECT_EQ(test::error_code(compare_images(solid(40, 30, 0, 0), solid(40, 30, 0, 0))), ErrorCode::invalid_argument)
       << "no interior";

@@ -118,6 +118,7 @@ struct Receiver::Impl {
     if (const auto* w = std::get_if<Welcome>(&message)) {
       if (w->version_major != k_protocol_major)
         return lose(Loss::fatal, "the server speaks protocol " + std::to_string(w->version_major));
+      owner.server_minor_ = w->version_minor;
       std::vector<std::uint32_t> held_ids;
       for (std::uint32_t i = 0; i < held.size(); ++i)
         if (held[i]) held_ids.push_back(i);
@@ -343,6 +344,25 @@ void Receiver::send_view(const View& view) {
   asio::post(impl_->io, [s = impl_.get(), view] {
     s->latest_view = view;
     if (s->open) s->send(view);
+  });
+}
+
+void Receiver::forget(std::vector<std::uint32_t> chunks, bool tell_server) {
+  asio::post(impl_->io, [s = impl_.get(), this, chunks = std::move(chunks), tell_server] {
+    std::vector<std::uint32_t> forgotten;
+    for (std::uint32_t c : chunks)
+      if (c < s->held.size() && s->held[c]) {
+        s->held[c] = false;
+        --s->decoded_count;
+        forgotten.push_back(c);
+      }
+    {
+      std::lock_guard lock(s->mutex);
+      s->stats.chunks_held = s->decoded_count;
+      s->stats.chunks_dropped += forgotten.size();
+    }
+    // All of the list: a chunk forgotten earlier without telling is told now.
+    if (tell_server && s->open && !chunks.empty() && server_takes_dropped()) s->send(Dropped{chunks});
   });
 }
 

@@ -30,17 +30,18 @@ double box_distance(const ChunkInfo& c, const glm::dvec3& eye) {
   return glm::length(glm::max(glm::dvec3(0.0), glm::max(lo - eye, eye - hi)));
 }
 
+bool visible_in(const ChunkInfo& c, const Frustum& frustum, const Camera& camera) {
+  const glm::dvec3 lo(c.bounds_min), hi(c.bounds_max);
+  return !box_outside_frustum(frustum, lo, hi) && !cone_faces_away(lo, hi, glm::dvec3(c.cone_axis), c.cone_cos, camera.eye);
+}
+
 class Selector {
 public:
   Selector(std::span<const ChunkInfo> nodes, const Camera& camera, double viewport_height)
       : nodes_(nodes), camera_(camera), height_(viewport_height), frustum_(make_frustum(camera)),
         forward_(glm::normalize(camera.target - camera.eye)) {}
 
-  bool visible(const ChunkInfo& c) const {
-    const glm::dvec3 lo(c.bounds_min), hi(c.bounds_max);
-    return !box_outside_frustum(frustum_, lo, hi) &&
-           !cone_faces_away(lo, hi, glm::dvec3(c.cone_axis), c.cone_cos, camera_.eye);
-  }
+  bool visible(const ChunkInfo& c) const { return visible_in(c, frustum_, camera_); }
   Ranked rank(std::uint32_t i) const {
     const ChunkInfo& c = nodes_[i];
     const glm::dvec3 to = 0.5 * (glm::dvec3(c.bounds_min) + glm::dvec3(c.bounds_max)) - camera_.eye;
@@ -60,6 +61,8 @@ private:
 bool over(std::uint64_t value, std::uint64_t limit) { return limit > 0 && value > limit; }
 
 } // namespace
+
+bool node_visible(const ChunkInfo& node, const Camera& camera) { return visible_in(node, make_frustum(camera), camera); }
 
 double projected_error_pixels(const ChunkInfo& node, const Camera& camera, double viewport_height) {
   if (!(node.geometric_error > 0.0f)) return 0.0;

@@ -26,6 +26,9 @@ struct ImageComparison {
   double psnr_foreground = 0, psnr_interior = 0, ssim = 0, holes = 0;
   int max_abs_interior = 0;
   std::uint64_t foreground_pixels = 0, interior_pixels = 0, reference_pixels = 0, hole_pixels = 0;
+  // Holes inside the reference silhouette: interior pixels (margin px inside
+  // it) that are background in the test image; silhouette edges do not count.
+  std::uint64_t interior_hole_pixels = 0;
 };
 
 // Fails (invalid_argument) when the sizes differ or the reference has no interior pixels.

@@ -1,8 +1,9 @@
 // The DP renderer: holds chunks of differential points (and optionally the
 // exact reference surface) and draws them with one of the render paths into
 // an offscreen framebuffer. Chunk-based so a network receiver can hand it
-// chunks as they arrive; every frame draws everything it holds, skipping
-// chunks outside the view frustum or whose normal cone faces away.
+// chunks as they arrive; every frame draws everything it holds (or, after
+// set_drawn, the chunks named there), skipping chunks outside the view
+// frustum or whose normal cone faces away.
 //
 // This header has no GL in it. A Renderer needs a current OpenGL 4.5 core
 // context (see gl_context.hpp) for its whole life, on the thread that made it.
@@ -84,6 +85,9 @@ public:
   // bounds and normal cone drive culling; dp_count must match dps.size().
   virtual Status add_chunk(std::uint32_t chunk_id, const ChunkInfo& info, std::span<const DifferentialPoint> dps) = 0;
   virtual void remove_chunk(std::uint32_t chunk_id) = 0;
+  // From now on draws only the held chunks listed (a cut of a hierarchy,
+  // net/cut_draw.hpp); a chunk added later is drawn only once listed.
+  virtual void set_drawn(std::span<const std::uint32_t> chunk_ids) = 0;
   virtual std::size_t chunk_count() const = 0;
   virtual std::uint64_t dp_count() const = 0;
 

@@ -47,6 +47,10 @@ struct Selection {
 // near plane's, so finite), at the camera's focal length; 0 for error 0.
 double projected_error_pixels(const ChunkInfo& node, const Camera& camera, double viewport_height_pixels);
 
+// Whether the selection keeps a node for the camera: its box meets the view
+// frustum and its normal cone does not face away from the eye.
+bool node_visible(const ChunkInfo& node, const Camera& camera);
+
 // The cut and fetch order for the camera (in the store's frame: relative to
 // its origin). nodes: a valid hierarchy (check_hierarchy). viewport_height > 0.
 Selection select_nodes(std::span<const ChunkInfo> nodes, const Camera& camera, double viewport_height_pixels,

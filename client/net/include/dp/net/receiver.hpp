@@ -52,7 +52,8 @@ struct ReceiverStats {
   std::uint64_t bytes_received = 0; // on the wire, all frames, all connections
   std::uint64_t payload_bytes = 0;  // of verified chunks
   std::uint32_t chunks_held = 0;
-  std::uint64_t dps_held = 0;
+  std::uint64_t dps_held = 0;      // decoded, all of them (forget() does not subtract)
+  std::uint64_t chunks_dropped = 0; // forgotten (evicted by the caller)
   std::uint32_t connections = 0;
   std::optional<double> seconds_to_model_info, seconds_to_first_chunk, seconds_to_complete;
   std::vector<ViewDoneRecord> views_done;
@@ -70,6 +71,14 @@ public:
   // From any thread: the latest View wins; it is sent as soon as the model is
   // open, and again after a reconnect.
   void send_view(const protocol::View& view);
+  // From any thread: the caller no longer holds these chunks (it evicted
+  // them): they are not held any more (a reconnect asks for them again) and,
+  // when tell_server and the server speaks protocol 3.1, a Dropped message
+  // lists them all (also ones forgotten before without telling), so a later
+  // View that needs them gets them again.
+  void forget(std::vector<std::uint32_t> chunks, bool tell_server);
+  // Whether the session's server accepts Dropped (Welcome minor >= 1).
+  bool server_takes_dropped() const { return server_minor_.load() >= protocol::k_dropped_minor; }
   // Sends Bye if connected, closes, joins the network thread.
   void stop();
 
@@ -83,6 +92,7 @@ private:
   struct Impl;
   ChunkQueue queue_;
   std::atomic<ReceiverState> state_{ReceiverState::connecting};
+  std::atomic<std::uint16_t> server_minor_{0};
   std::unique_ptr<Impl> impl_;
 };
 
