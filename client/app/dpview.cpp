@@ -223,6 +223,7 @@ public:
     ro.model = o.model;
     ro.agent = "dpview";
     ro.reconnect = o.reconnect;
+    ro.stay_open = o.memory_mb > 0; // evicted nodes may be needed again
     receiver_ = std::make_unique<net::Receiver>(ro);
     receiver_->start();
     while (!(info_ = receiver_->model_info())) {

@@ -162,7 +162,7 @@ struct Receiver::Impl {
     backoff = options.backoff_initial;
     owner.state_ = ReceiverState::streaming;
     owner.queue_.notify();
-    if (decoded_count == held.size()) return finish_complete();
+    if (decoded_count == held.size() && !options.stay_open) return finish_complete();
     if (latest_view) send(*latest_view);
   }
 
@@ -221,7 +221,7 @@ struct Receiver::Impl {
     }
     owner.queue_.push(std::move(received));
     if (decoding == 0) record_views_done();
-    if (decoded_count == held.size()) finish_complete();
+    if (decoded_count == held.size() && !options.stay_open) finish_complete();
   }
 
   void record_views_done() {

@@ -26,6 +26,9 @@ struct ReceiverOptions {
   std::uint32_t max_frame_bytes = 16u << 20; // largest frame accepted (the ModelInfo of a big store)
   bool keep_payloads = false;                 // keep each chunk's encoded payload (to write a copy of the store)
   bool reconnect = false;
+  // Keep the session open once every chunk is held (no Bye, state stays
+  // streaming): a client that may evict chunks and need them again.
+  bool stay_open = false;
   int max_reconnects = 8; // consecutive failed attempts before giving up
   std::chrono::milliseconds backoff_initial{100}, backoff_max{3000};
   std::chrono::milliseconds connect_timeout{5000};
