@@ -363,6 +363,11 @@ private:
       for (std::uint32_t c : untold_)
         (std::find(wanted.begin(), wanted.end(), c) != wanted.end() ? tell : keep).push_back(c);
       if (!tell.empty()) receiver_->forget(tell, true);
+      if (!tell.empty() && !receiver_->server_takes_dropped() && !warned_dropped_) {
+        std::fprintf(stderr, "dpview: warning: the server speaks protocol %u.0, without Dropped: evicted nodes "
+                             "will not be sent again\n", unsigned(protocol::k_protocol_major));
+        warned_dropped_ = true;
+      }
       untold_ = std::move(keep);
     }
     protocol::View v;
@@ -401,7 +406,7 @@ private:
   std::size_t losses_reported_ = 0;
   bool failure_reported_ = false;
   // Cut mode (a hierarchy, or --memory-mb): what is selected, held and drawn.
-  bool cut_mode_ = false, starved_ = false, warned_budget_ = false;
+  bool cut_mode_ = false, starved_ = false, warned_budget_ = false, warned_dropped_ = false;
   net::MemorySelection selection_;
   std::optional<Camera> selected_for_;
   int selected_height_ = 0;
