@@ -1,5 +1,5 @@
 // One client connection: owns its stream (plain TCP or TLS, stream.hpp), its
-// buffers and its timer, and
+// buffers and its timers, and
 // drives its session's state machine (session_machine.hpp) with what it reads;
 // everything it does runs on its own strand, so it needs no locks. It lives as
 // long as an operation holds a shared_ptr to it (shared_from_this).
@@ -9,6 +9,7 @@
 #include "request_handler.hpp"
 #include "session_machine.hpp"
 #include "stream.hpp"
+#include "token_bucket.hpp"
 
 #include <dp/protocol/frame.hpp>
 
@@ -68,6 +69,10 @@ private:
   void write();
   void add_chunk_pieces();
   void on_write(std::error_code ec, std::size_t bytes);
+  // With a rate limit: false (and the write retried on rate_timer_) while the
+  // session's token bucket is empty.
+  bool rate_allows_write();
+  std::size_t batch_limit() const;
   void begin_closing(std::string why);
   void close(const std::string& why);
   void arm_timer(Clock::time_point deadline);
@@ -75,6 +80,7 @@ private:
 
   Stream stream_;
   asio::steady_timer timer_;
+  asio::steady_timer rate_timer_; // the next write, when the token bucket is empty
   std::uint64_t id_;
   ConnectionManager& manager_;
   const Limits& limits_;
@@ -86,6 +92,8 @@ private:
   bool read_paused_ = false; // until pending_ drains: a client that sends faster than it reads waits
   Batch batch_;                     // the write in flight
   bool writing_ = false;
+  bool rate_waiting_ = false;          // rate_timer_ is armed
+  std::optional<TokenBucket> bucket_; // with --rate
   std::optional<std::string> closing_; // why, once the session is ending
   bool closed_ = false;
   bool session_started_ = false; // after the TLS handshake, at once for plain TCP

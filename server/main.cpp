@@ -2,11 +2,13 @@
 // dpstream clients over TCP.
 #include "catalog.hpp"
 #include "server.hpp"
+#include "token_bucket.hpp"
 
 #include <dp/protocol/access_token.hpp>
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 
@@ -31,6 +33,9 @@ int main(int argc, char** argv) {
       ->capture_default_str()->check(CLI::Range(std::size_t(4096), std::size_t(1) << 30));
   app.add_option("--piece-bytes", options.limits.max_piece_bytes, "largest chunk piece in one frame")
       ->capture_default_str()->check(CLI::Range(1u, 64u << 20));
+  app.add_option("--rate", options.limits.rate_bytes_per_second,
+                 "bytes a second written to each session (a token bucket of 50 ms; 0: no limit)")
+      ->capture_default_str()->check(CLI::Range(0.0, 1e12));
   app.add_flag("--keep-pages", keep_pages, "keep sent store pages resident (default: release them after sending)");
   app.add_option("--tls-cert", options.tls_cert, "TLS on the port: certificate chain (PEM)")->check(CLI::ExistingFile);
   app.add_option("--tls-key", options.tls_key, "TLS on the port: the certificate's private key (PEM)")
@@ -40,6 +45,11 @@ int main(int argc, char** argv) {
   options.limits.idle_timeout = std::chrono::milliseconds(std::int64_t(idle_seconds * 1000.0));
   options.limits.release_sent_pages = !keep_pages;
   options.handle_signals = true;
+  // Under a rate limit a piece fits the bucket, so a slow link's bursts stay short.
+  if (options.limits.rate_bytes_per_second > 0)
+    options.limits.max_piece_bytes = std::min<std::uint32_t>(
+        options.limits.max_piece_bytes,
+        std::uint32_t(dp::server::rate_bucket_bytes(options.limits.rate_bytes_per_second)));
 
   auto log = [](const std::string& line) { std::fprintf(stderr, "dpserve: %s\n", line.c_str()); };
   if (options.tls_cert.empty() != options.tls_key.empty()) {

@@ -29,6 +29,9 @@ struct ReceiverOptions {
   std::uint32_t max_frame_bytes = 16u << 20; // largest frame accepted (the ModelInfo of a big store)
   bool keep_payloads = false;                 // keep each chunk's encoded payload (to write a copy of the store)
   bool reconnect = false;
+  // Keep the session open once every chunk is held (no Bye, state stays
+  // streaming): a client that may evict chunks and need them again.
+  bool stay_open = false;
   int max_reconnects = 8; // consecutive failed attempts before giving up
   std::chrono::milliseconds backoff_initial{100}, backoff_max{3000};
   std::chrono::milliseconds connect_timeout{5000};
@@ -48,6 +51,14 @@ public:
   // From any thread: the latest View wins; it is sent as soon as the model is
   // open, and again after a reconnect.
   void send_view(const protocol::View& view) override;
+  // From any thread: the caller no longer holds these chunks (it evicted
+  // them): they are not held any more (a reconnect asks for them again) and,
+  // when tell_server and the server speaks protocol 4.1, a Dropped message
+  // lists them all (also ones forgotten before without telling), so a later
+  // View that needs them gets them again.
+  void forget(std::vector<std::uint32_t> chunks, bool tell_server);
+  // Whether the session's server accepts Dropped (Welcome minor >= 1).
+  bool server_takes_dropped() const { return server_minor_.load() >= protocol::k_dropped_minor; }
   // Sends Bye if connected, closes, joins the network thread.
   void stop() override;
 
@@ -61,6 +72,7 @@ private:
   struct Impl;
   ChunkQueue queue_;
   std::atomic<ReceiverState> state_{ReceiverState::connecting};
+  std::atomic<std::uint16_t> server_minor_{0};
   std::unique_ptr<Impl> impl_;
 };
 

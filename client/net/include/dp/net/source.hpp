@@ -35,7 +35,8 @@ struct ReceiverStats {
   std::uint64_t bytes_received = 0; // on the wire, all frames, all connections (HTTP: response bodies)
   std::uint64_t payload_bytes = 0;  // of verified chunks
   std::uint32_t chunks_held = 0;
-  std::uint64_t dps_held = 0;
+  std::uint64_t dps_held = 0;        // decoded, all of them (Receiver::forget does not subtract)
+  std::uint64_t chunks_dropped = 0;  // forgotten (evicted by the caller; dpserve only)
   std::uint32_t connections = 0;    // HTTP: connections opened
   std::uint32_t requests = 0;       // HTTP requests sent (0 for dpserve)
   std::optional<double> seconds_to_model_info, seconds_to_first_chunk, seconds_to_complete;
