@@ -18,6 +18,15 @@ cleanup() {
 }
 trap cleanup EXIT
 . "$(dirname "$0")/../lib/check.sh"
+# stop_checked: SIGTERM to the server, which must exit 0; on another status, its log's end.
+stop_checked() {
+  local status=0
+  stop_server TERM || status=$?
+  [ "$status" -eq 0 ] && return 0
+  echo "dpserve exited $status on SIGTERM; its log ends:"
+  tail -n 15 "$tmp/serve.log"
+  return 1
+}
 size=320x240
 # jget FILE EXPR: a Python expression over the JSON document j; jtest FILE EXPR: its truth as the exit status.
 jget() { python3 -c "import json,sys; j=json.load(open(sys.argv[1])); print($2)" "$1"; }
@@ -45,7 +54,7 @@ check "--sse 4 selects fewer DPs ($s4_dps < $s1_dps)" test "$s4_dps" -lt "$s1_dp
 s1_bytes=$(jget "$tmp/s1.json" "j['bytes_received']") s4_bytes=$(jget "$tmp/s4.json" "j['bytes_received']")
 check "--sse 4 receives fewer bytes ($s4_bytes < $s1_bytes)" test "$s4_bytes" -lt "$s1_bytes"
 check "stats: worst error reported" jtest "$tmp/s1.json" "j['worst_error_pixels'] >= 0"
-check "SIGTERM exits 0" stop_server TERM
+check "SIGTERM exits 0" stop_checked
 
 # Through a slow link: coarse first, then sharper, never a hole once whole.
 check "dpserve --rate starts" start_server "$bin" "$tmp/serve.log" --root "$tmp/root" --idle-timeout 20 --rate 150000
@@ -91,7 +100,7 @@ expect_fail "--memory-mb without --connect: exit 1, named" 1 "--memory-mb needs 
 mkdir -p "$tmp/small" && cp "$tmp/root/sphere8.dps" "$tmp/small/"
 check "dpbuild teapot --node-dps 256" timeout 300 "$bin/dpbuild" teapot -o "$tmp/small/teapot.dps" --grid 70 \
   --levels 0 --node-dps 256 -q
-check "SIGTERM exits 0" stop_server TERM
+check "SIGTERM exits 0" stop_checked
 check "dpserve with the small nodes starts" start_server "$bin" "$tmp/serve.log" --root "$tmp/small" --idle-timeout 20
 # Close in front of the spout, turning 15 degrees a frame: the near side's fine nodes change all the time.
 budget_mb=0.5
