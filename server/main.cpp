@@ -10,7 +10,6 @@
 
 #include <algorithm>
 #include <csignal>
-#include <signal.h> // pthread_sigmask
 #include <cstdio>
 
 int main(int argc, char** argv) {
@@ -84,14 +83,6 @@ int main(int argc, char** argv) {
   std::printf("listening on %s\n", server.address().c_str());
   std::fflush(stdout);
   server.run();
-  // A second SIGTERM may follow the first (`timeout` sends it to the child and to its process
-  // group): once the server's signal set is gone it would kill the process with the default
-  // action, so a clean stop would exit 143. Blocked now, it stays pending until the exit.
-  sigset_t stop_signals;
-  sigemptyset(&stop_signals);
-  sigaddset(&stop_signals, SIGINT);
-  sigaddset(&stop_signals, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
   log("stopped");
   return 0;
 }

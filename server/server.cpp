@@ -10,6 +10,7 @@
 
 #include <atomic>
 #include <csignal>
+#include <signal.h> // pthread_sigmask
 #include <cstdio>
 #include <thread>
 #include <vector>
@@ -114,6 +115,16 @@ void Server::run() {
   for (int i = 1; i < s.options.threads; ++i) pool.emplace_back([&s] { s.io.run(); });
   s.io.run();
   for (std::thread& t : pool) t.join();
+  if (s.options.handle_signals) {
+    // A second SIGINT or SIGTERM may follow the first (`timeout` sends it to the child and to its
+    // process group): once the signal set is gone (~Server) it would kill the process with the
+    // default action, so a clean stop would exit 143. Blocked now, it stays pending until the exit.
+    sigset_t stop_signals;
+    sigemptyset(&stop_signals);
+    sigaddset(&stop_signals, SIGINT);
+    sigaddset(&stop_signals, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+  }
 }
 
 void Server::stop() {

@@ -21,6 +21,8 @@ struct ServerOptions {
   std::uint16_t port = 7117; // 0: any free port (see Server::port())
   int threads = 2;
   Limits limits;
+  // run() stops on SIGINT or SIGTERM, and leaves both blocked in the calling thread when it
+  // returns (a repeat must not kill a process that stopped cleanly).
   bool handle_signals = false;
   // TLS on the port when both are set (PEM files, see tls_context.hpp); listen() loads them.
   std::string tls_cert, tls_key;
