@@ -73,6 +73,12 @@ TEST(MeshIo, PlyMalformedNamesPlace) {
   EXPECT_NE(err_of(parse_ply(std::string(s).replace(s.find("vertex 4"), 8, "vertex 99999999"), "q.ply")).find("more than the file holds"), std::string::npos);
   EXPECT_NE(err_of(parse_ply("ply\nformat ascii 2.0\nend_header\n", "v.ply")).find("v.ply:2:"), std::string::npos);
   EXPECT_NE(err_of(parse_ply("plx\n", "m.ply")).find("bad_magic"), std::string::npos);
+  // Found by the fuzzer: a vertex element with normals, then one without.
+  EXPECT_NE(err_of(parse_ply("ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+                             "property float z\nproperty float nx\nproperty float ny\nproperty float nz\n"
+                             "element vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
+                             "end_header\n0 0 0 0 0 1\n1 0 0\n", "d.ply"))
+                .find("more than one element vertex"), std::string::npos);
   const std::string b = binary_ply(false);
   EXPECT_NE(err_of(parse_ply(b.substr(0, b.size() - 3), "t.ply")).find("byte"), std::string::npos);
   EXPECT_NE(err_of(parse_ply(b + "x", "t.ply")).find("1 bytes after the last element"), std::string::npos);

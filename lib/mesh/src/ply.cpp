@@ -327,6 +327,10 @@ Result<PointSet> parse_ply(std::string_view bytes, std::string_view source) {
   for (const Element& e : h.elements) {
     if (e.name == "face" && !vertex_seen)
       return make_error(ErrorCode::parse, std::string(source) + ": element face comes before element vertex");
+    // A second vertex element could differ in its normals (one normal per point
+    // or none) and would renumber the face indices: refused, not merged.
+    if (e.name == "vertex" && vertex_seen)
+      return make_error(ErrorCode::parse, std::string(source) + ": more than one element vertex");
     vertex_seen = vertex_seen || e.name == "vertex";
   }
   if (!vertex_seen) return make_error(ErrorCode::parse, std::string(source) + ": no vertex element");
