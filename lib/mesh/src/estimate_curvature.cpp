@@ -81,6 +81,10 @@ std::vector<glm::dvec3> given_normals(const PointSet& set) {
   return n;
 }
 
+// Cosine of the largest turn between a fit's axis and its normal for which
+// another pass is skipped.
+constexpr double k_refit_cos = 0.99996192306417; // cos(0.5 degree)
+
 // The frame at point i from its neighbourhood: started from `start`, or where
 // that is zero from the neighbourhood's PCA normal (sign arbitrary). False
 // when no fit succeeds.
@@ -95,8 +99,11 @@ bool fit_point(const Setup& s, const EstimatorParams& params, const glm::dvec3& 
     SurfaceFrame f;
     if (!mesh_detail::jet_frame(s.fit_points, nb, s.points[i], axis, support, params.degree, f)) break;
     out = f;
-    axis = f.normal;
     ok = true;
+    // A refit in a frame turned by under k_refit_angle changes nothing the
+    // estimate can resolve (the fit's own gradient already carries the tilt).
+    if (glm::dot(axis, f.normal) > k_refit_cos) break;
+    axis = f.normal;
   }
   return ok;
 }

@@ -26,7 +26,7 @@ struct EstimatorParams {
                                 // <= 0: chosen from the data, 3 to 20 spacings, by pilot fits that
                                 // measure noise and curvature and balance the fit's bias against its noise
   int degree = 2;               // jet degree: 2 (quadric) or 3 (cubic)
-  int passes = 2;               // fits per point; each later pass refits in the frame of the last fit's normal
+  int passes = 2;               // fits per point at most; each later pass refits in the frame of the last fit's normal, skipped once a fit turns the normal by under 0.5 degree
   int threads = 0;              // worker threads; 0: dp::default_thread_count() (DP_THREADS, else every core)
 };
 
