@@ -16,16 +16,16 @@ tmp=$(mktemp -d)
 . "$(dirname "$0")/../../scripts/lib/dpserve.sh"
 . "$(dirname "$0")/../../scripts/lib/nginx.sh"
 bg_pid=
-xvfb_pid=
 cleanup() {
   [ -n "$bg_pid" ] && kill "$bg_pid" 2> /dev/null
-  [ -n "$xvfb_pid" ] && kill "$xvfb_pid" 2> /dev/null && wait "$xvfb_pid" 2> /dev/null
+  stop_xvfb
   stop_server TERM
   stop_nginx TERM
   rm -rf "$tmp"
 }
 trap cleanup EXIT
 . "$(dirname "$0")/../lib/check.sh"
+. "$(dirname "$0")/../lib/xvfb.sh"
 size=320x240
 www=$tmp/www
 mkdir -p "$www"/{slow,noranges,private,damaged,changing} "$tmp/nginx"
@@ -89,17 +89,11 @@ held=$(json_number "$tmp/close.json" chunks_held)
 check "close-up: fewer nodes than the store ($held < $chunks)" test "$held" -lt "$chunks"
 
 # ---- in a window (an Xvfb started here): the same picture ---------------------
-exec 3> "$tmp/display"
-timeout -s KILL 200 Xvfb -displayfd 3 -screen 0 1024x768x24 -nolisten tcp > "$tmp/xvfb.log" 2>&1 &
-xvfb_pid=$!
-exec 3>&-
-for _ in $(seq 1 100); do [ -s "$tmp/display" ] && break; sleep 0.1; done
-check "Xvfb started" test -s "$tmp/display"
-check "window --url exit 0" env DISPLAY=":$(head -n 1 "$tmp/display")" timeout 60 "$bin/dpview" --url "$url/teapot.dps" \
+check "Xvfb started" start_xvfb "$tmp" 200
+check "window --url exit 0" env DISPLAY="$xvfb_display" timeout 60 "$bin/dpview" --url "$url/teapot.dps" \
   --size $size --until-complete --out "$tmp/window.png" --timeout 30
 check "window --url picture equals --store's" cmp -s "$tmp/window.png" "$tmp/teapot.store.png"
-kill "$xvfb_pid" 2> /dev/null && wait "$xvfb_pid" 2> /dev/null
-xvfb_pid=
+stop_xvfb
 
 # ---- a damaged node ---------------------------------------------------------
 timeout 60 "$bin/dpview" --url "$url/damaged/teapot.dps" --headless --size $size --out "$tmp/damaged.png" \

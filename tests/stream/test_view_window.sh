@@ -14,25 +14,19 @@ bin=$1
 tmp=$(mktemp -d)
 . "$(dirname "$0")/../../scripts/lib/dpserve.sh"
 . "$(dirname "$0")/../lib/check.sh"
-xvfb_pid=
+. "$(dirname "$0")/../lib/xvfb.sh"
 view_pid=
 cleanup() {
   [ -n "$view_pid" ] && kill "$view_pid" 2>/dev/null
   stop_server TERM
-  [ -n "$xvfb_pid" ] && kill "$xvfb_pid" 2>/dev/null && wait "$xvfb_pid" 2>/dev/null
+  stop_xvfb
   rm -rf "$tmp"
 }
 trap cleanup EXIT
 size=320x240
 
-# Xvfb picks a free display and writes its number to fd 3.
-exec 3> "$tmp/display"
-timeout -s KILL 300 Xvfb -displayfd 3 -screen 0 1024x768x24 -nolisten tcp > "$tmp/xvfb.log" 2>&1 &
-xvfb_pid=$!
-exec 3>&-
-for _ in $(seq 1 100); do [ -s "$tmp/display" ] && break; sleep 0.1; done
-check "Xvfb started" test -s "$tmp/display"
-export DISPLAY=:$(head -n 1 "$tmp/display")
+check "Xvfb started" start_xvfb "$tmp" 300
+export DISPLAY=$xvfb_display
 
 # A model only the server has: built from a copy of the teapot under another name, then removed.
 mkdir -p "$tmp/root"
