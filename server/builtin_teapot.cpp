@@ -18,8 +18,10 @@ namespace fs = std::filesystem;
 Result<Catalog> Catalog::builtin_teapot(const std::string& cache_dir, const Log& log) {
   const std::string path = (fs::path(cache_dir) / "teapot.dps").string();
   Result<Store> store = Store::open(path);
-  // A cache from before the default became simplified dpq held a raw store: rebuilt.
-  if (!store || store.value().view().header().model_name != "teapot" || store.value().view().header().codec != Codec::dpq) {
+  // A cache from before the default became simplified dpq held a raw store, and one from before the
+  // hierarchy became the default a single level: both rebuilt.
+  if (!store || store.value().view().header().model_name != "teapot" || store.value().view().header().codec != Codec::dpq ||
+      store.value().view().header().level_count < 2) {
     std::error_code ec;
     fs::create_directories(cache_dir, ec);
     if (ec) return make_error(ErrorCode::io, cache_dir + ": cannot create the cache folder: " + ec.message());

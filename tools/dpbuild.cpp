@@ -54,14 +54,15 @@ int main(int argc, char** argv) {
   app.add_option("--orient", orient_arg, "normal orientation: outward (positive volume), keep (pu x pv), flip")
       ->capture_default_str()->check(CLI::IsMember({"outward", "keep", "flip"}));
   app.add_flag("--no-simplify", no_simplify, "keep every sample (default: simplify); implies --levels 1");
-  // One level stays the default until dpserve and dpview stream and draw a
-  // cut of the hierarchy: today they send and draw only its finest level,
-  // which would cost every viewer the coarse levels' bytes for nothing.
-  int levels = 1;
+  // The hierarchy is the default: dpserve sends and dpview draws the cut a
+  // view needs, coarse to fine, so a viewer pays for the coarse levels only
+  // where they are its first whole picture (docs/streaming.md).
+  int levels = 0;
   dp::HierarchyParams hierarchy;
   app.add_option("--levels", levels,
-                 "levels of detail: 1 (default) writes one level, one chunk per patch (format 1.2's layout); 0 picks "
-                 "them: each coarser level at 4 x epsilon, 2.5 x delta and the grid / 2.5, down to a grid of 4")
+                 "levels of detail: 0 (default) picks them: each coarser level at 4 x epsilon, 2.5 x delta and the grid / 2.5, "
+                 "down to a grid of 4, less a coarsest level holding over 1 / 2.5 of the next one's DPs; "
+                 "1 writes one level, one chunk per patch (format 1.2's layout)")
       ->capture_default_str()->check(CLI::Range(0, int(dp::k_store_max_levels)));
   app.add_option("--node-dps", hierarchy.target_node_dps,
                  "levels of detail: split a node while it would hold more DPs than this (nodes above 2 x are rebuilt)")

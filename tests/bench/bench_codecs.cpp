@@ -32,7 +32,10 @@ const dp::SampledModel& dps_of(int set) {
   const dp::Model teapot = dp::builtin_model("teapot").value();
   dp::SampledModel s;
   if (set == simplified) {
-    s = dp::build_store(teapot, dp::BuildOptions{}).value().stored;
+    // The single level's DPs (one chunk a patch), as docs/codecs.md's figures were measured.
+    dp::BuildOptions options;
+    options.hierarchy = false;
+    s = dp::build_store(teapot, options).value().stored;
   } else {
     dp::SamplingParams params;
     params.grid = set == dense ? 70 : 28;

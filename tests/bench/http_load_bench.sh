@@ -31,7 +31,7 @@ cpu_ticks() { local p s=0; for p in "$@"; do s=$((s + $(sed 's/^.*) //' "/proc/$
 hwm() { awk '$1 == "VmHWM:" {print $2}' "/proc/$1/status"; }
 
 mkdir -p "$tmp/www" "$tmp/nginx"
-"$bin/dpbuild" teapot -o "$tmp/www/single.dps" -q
+"$bin/dpbuild" teapot -o "$tmp/www/single.dps" --levels 1 -q
 "$bin/dpbuild" teapot -o "$tmp/www/levels.dps" --levels 0 -q
 single_bytes=$(stat -c %s "$tmp/www/single.dps")
 cat > "$tmp/nginx.conf.in" << EOF
@@ -87,7 +87,7 @@ import statistics, sys
 rows = [l.split() for l in open(sys.argv[1])][1:]
 single, levels, clients = int(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
 print(f"{clients} clients, each fetching the whole-model view (all of the store), one server on loopback;")
-print(f"stores: single-level `dpbuild teapot` ({single:,} bytes), hierarchy `dpbuild teapot --levels 0` ({levels:,} bytes).")
+print(f"stores: single-level `dpbuild teapot --levels 1` ({single:,} bytes), hierarchy `dpbuild teapot --levels 0` ({levels:,} bytes).")
 print("Per run:\n")
 print("| store | server | run | complete | p50 s | p99 s | MB/s | server CPU s | server peak RSS KiB | requests/client | bytes/client | bytes/client over single-level store |")
 print("|---|---|---|---|---|---|---|---|---|---|---|---|")

@@ -37,7 +37,7 @@ stop_server() {
 }
 
 mkdir -p "$tmp/root" "$tmp/large"
-"$bin/dpbuild" teapot -o "$tmp/root/teapot.dps" -q
+"$bin/dpbuild" teapot -o "$tmp/root/teapot.dps" --levels 1 -q
 store_bytes=$(stat -c %s "$tmp/root/teapot.dps")
 
 start_server --root "$tmp/root"
@@ -78,7 +78,7 @@ printf "  median / max time    %.3f / %.3f s\n" "$(field "$tmp/clients.json" sec
 echo "  server peak RSS      $(peak_rss_mib) MiB"
 stop_server
 
-"$bin/dpbuild" teapot --grid "$large_grid" -o "$tmp/large/teapot.dps" -q
+"$bin/dpbuild" teapot --grid "$large_grid" --levels 1 -o "$tmp/large/teapot.dps" -q
 large_bytes=$(stat -c %s "$tmp/large/teapot.dps")
 for mode in release keep; do
   extra=()

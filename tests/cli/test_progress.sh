@@ -9,13 +9,21 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 . "$(dirname "$0")/../lib/check.sh"
 
+# One level: three stages. The default hierarchy samples node by node inside its simplify stage.
+timeout 120 "$bin/dpbuild" teapot --grid 40 --levels 1 -o "$tmp/one.dps" 2> "$tmp/one.txt"
+check "plain, one level: exit 0" test $? -eq 0
+for stage in sample simplify encode; do
+  check "plain, one level: $stage done" grep -Eq "^dpbuild: $stage 100% \(done in [0-9:]+ s?\)$" "$tmp/one.txt"
+done
+check "plain, one level: stages in order" bash -c 'grep -o "^dpbuild: [a-z]* 100%" "$1" | tr "\n" " " | grep -q "sample 100% dpbuild: simplify 100% dpbuild: encode 100%"' _ "$tmp/one.txt"
 timeout 120 "$bin/dpbuild" teapot --grid 40 -o "$tmp/plain.dps" 2> "$tmp/plain.txt"
 check "plain: exit 0" test $? -eq 0
-for stage in sample simplify encode; do
+for stage in simplify encode; do
   check "plain: $stage done" grep -Eq "^dpbuild: $stage 100% \(done in [0-9:]+ s?\)$" "$tmp/plain.txt"
 done
 check "plain: no carriage returns or escapes" bash -c '! grep -q $'"'"'[\r\033]'"'"' "$1"' _ "$tmp/plain.txt"
-check "plain: stages in order" bash -c 'grep -o "^dpbuild: [a-z]* 100%" "$1" | tr "\n" " " | grep -q "sample 100% dpbuild: simplify 100% dpbuild: encode 100%"' _ "$tmp/plain.txt"
+check "plain: stages in order" bash -c 'grep -o "^dpbuild: [a-z]* 100%" "$1" | tr "\n" " " | grep -q "simplify 100% dpbuild: encode 100%"' _ "$tmp/plain.txt"
+check "plain: the levels reported" grep -Eq "^dpbuild: [0-9]+ levels built node by node" "$tmp/plain.txt"
 
 TERM=xterm timeout 120 script -qec "'$bin/dpbuild' teapot --grid 40 -o '$tmp/tty.dps'" /dev/null > "$tmp/tty.txt"
 check "terminal: exit 0" test $? -eq 0

@@ -30,7 +30,8 @@ size=320x240
 www=$tmp/www
 mkdir -p "$www"/{slow,noranges,private,damaged,changing} "$tmp/nginx"
 
-timeout 120 "$bin/dpbuild" teapot -o "$www/teapot.dps" -q # the default store: 68 KB, 32 nodes
+# The single level, 68 KB in 32 nodes: coalescing and the close-up below need many nodes (sphere8 is a hierarchy).
+timeout 120 "$bin/dpbuild" teapot -o "$www/teapot.dps" --levels 1 -q
 timeout 120 "$bin/dpbuild" sphere8 -o "$www/sphere8.dps" --grid 10 --levels 0 -q
 for d in slow noranges private damaged changing; do cp "$www/teapot.dps" "$www/$d/teapot.dps"; done
 chunks=$(timeout 60 "$bin/dpinfo" "$www/teapot.dps" --json | json_field /dev/stdin chunks)

@@ -17,7 +17,8 @@ trap cleanup EXIT
 size=320x240
 
 mkdir -p "$tmp/root"
-timeout 120 "$bin/dpbuild" teapot -o "$tmp/root/teapot.dps" --grid 30 -q
+# One level, one chunk per patch: the progression below counts the chunks a frame adds (cuts: stream.cut).
+timeout 120 "$bin/dpbuild" teapot -o "$tmp/root/teapot.dps" --grid 30 --levels 1 -q
 chunks=$(timeout 60 "$bin/dpinfo" "$tmp/root/teapot.dps" --json | json_field /dev/stdin chunks)
 check "dpserve starts" start_server "$bin" "$tmp/serve.log" --root "$tmp/root" --idle-timeout 10
 

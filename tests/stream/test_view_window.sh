@@ -8,7 +8,7 @@
 #    light: after each key the window's frame equals the headless picture of
 #    that path and light, and differs from the frame before it; the
 #    reference key does nothing when no reference was asked for;
-#  - the title shows bytes received, DPs held and frames per second.
+#  - the title shows bytes received, DPs held, the worst projected error and frames per second.
 set -u
 bin=$1
 tmp=$(mktemp -d)
@@ -99,7 +99,9 @@ timeout -s KILL 120 "$bin/dpview" "${connect[@]}" --progress-dir "$tmp/progress"
 view_pid=$!
 wid=$(timeout 20 xdotool search --sync --name '^dpview' | head -n 1)
 check "window found" test -n "$wid"
-check "title: bytes, DPs held, fps" title_has "KB received, [0-9]+ of [0-9]+ DPs held \(100%\) - dp, both light - [0-9]+ drawn, [0-9.]+ fps"
+# The kettle is a hierarchy (dpbuild's default): the title gives the level of detail reached, the worst
+# projected error of the cut drawn in pixels, and the memory held.
+check "title: bytes, DPs held, worst error, fps" title_has "KB received, [0-9]+ of [0-9]+ DPs held \(100%\) - worst error [0-9]+\.[0-9]+ px, [0-9.]+ MiB held - dp, both light - [0-9]+ drawn, [0-9.]+ fps"
 first=$(settled_frame)
 check "first window frame equals headless dp" cmp -s "$first" "$tmp/headless.png"
 last=$first

@@ -325,6 +325,25 @@ Result<std::vector<BuiltNode>> PatchHierarchyBuilder::build_level(std::vector<Re
   return done;
 }
 
+// Drops the coarsest level while it holds more than 1 / factor of the DPs of
+// the level below it (two levels kept at least). delta x factor would give
+// about factor^2 fewer DPs; a level far short of that is saturated (epsilon
+// capped at 1, the sampling grid at min_sampling_grid), so it costs its bytes
+// for a first frame barely coarser than the next level's. Measured on the
+// teapot at grid 70: levels of 259 and 519 DPs, the 259 dropped (2,796 bytes
+// of 90,847); at grid 700 the coarsest holds 1 / 3.03 of the next and stays.
+void drop_saturated_roots(Hierarchy& h, double factor) {
+  const auto dps = [](const HierarchyLevel& l) {
+    std::uint64_t n = 0;
+    for (const HierarchyNode& node : l.nodes) n += node.dps.size();
+    return n;
+  };
+  while (h.levels.size() > 2 && double(dps(h.levels[0])) * factor > double(dps(h.levels[1]))) {
+    h.levels.erase(h.levels.begin());
+    for (HierarchyNode& n : h.levels[0].nodes) n.parent = k_no_parent;
+  }
+}
+
 Result<Hierarchy> PatchHierarchyBuilder::run(const ProgressFn& progress) {
   if (model_.patches.empty()) return make_error(ErrorCode::invalid_argument, "a hierarchy needs at least one patch");
   if (Status st = prepare(); !st) return st.error();
@@ -370,6 +389,7 @@ Result<Hierarchy> PatchHierarchyBuilder::run(const ProgressFn& progress) {
     previous = std::move(level).value();
     report(progress, double(l + 1) / double(settings_.size()));
   }
+  if (params_.levels <= 0) drop_saturated_roots(h, params_.delta_factor);
   // A parent's error is never below its children's (selection refines monotonically).
   for (std::size_t l = h.levels.size(); l-- > 1;)
     for (const HierarchyNode& n : h.levels[l].nodes) {

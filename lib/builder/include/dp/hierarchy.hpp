@@ -35,7 +35,9 @@ struct HierarchyParams {
   double epsilon_factor = 4.0;
   double delta_factor = 2.5;
   // Levels: 0 picks them (patch models: until the coarsest grid would drop
-  // below min_grid; DP sets: until the coarsest level fits one node).
+  // below min_grid, then the coarsest dropped while it holds more than
+  // 1 / delta_factor of the next level's DPs, two levels kept; DP sets:
+  // until the coarsest level fits one node).
   int levels = 0;
   int min_grid = 4;
   // No level samples coarser than this per patch: a DP covers its sampling
@@ -76,8 +78,9 @@ struct Hierarchy {
 // floor). epsilon is unused (the widths already reflect it); kept for callers.
 float dp_geometric_error(const DifferentialPoint& dp, double epsilon);
 
-// The number of levels build_patch_hierarchy makes for a finest grid:
-// params.levels, or when 0, 1 + floor(log(grid / min_grid) / log(delta_factor)).
+// The number of levels build_patch_hierarchy builds for a finest grid:
+// params.levels, or when 0, 1 + floor(log(grid / min_grid) / log(delta_factor))
+// (of which it may then drop coarse ones, HierarchyParams::levels).
 int patch_hierarchy_levels(int grid, const HierarchyParams& params);
 
 // Builds every level of a patch model: level L-1 samples at sampling.grid

@@ -22,11 +22,11 @@ struct BuildOptions {
   SimplifyParams simplify_params;
   Codec codec = Codec::dpq;
   DpqErrorBounds dpq_bounds; // codec dpq only
-  // A multiresolution store (format 1.3 levels, hierarchy.hpp); false (the
-  // default until streaming draws cuts): one level of one chunk per patch. Coarser levels come from the
+  // A multiresolution store (format 1.3 levels, hierarchy.hpp), the default;
+  // false: one level of one chunk per patch. Coarser levels come from the
   // simplifier: without simplify, one level; and a grid too small for a
   // second level (patch_hierarchy_levels) writes that same single level.
-  bool hierarchy = false;
+  bool hierarchy = true;
   HierarchyParams hierarchy_params;
 };
 
