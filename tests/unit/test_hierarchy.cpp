@@ -3,7 +3,7 @@
 // as one level; every level of a patch model's hierarchy, and a cut mixing
 // levels, is hole-free against the true surface at 4 x the finest grid; a
 // DP set without patches builds a valid hierarchy whose every level covers
-// the set.
+// the set; a saturated coarsest level is dropped when the levels are picked.
 #include "../lib/error_code.hpp"
 #include <dp/bytes.hpp>
 #include <dp/codec.hpp>
@@ -249,6 +249,33 @@ TEST(Hierarchy, PatchFreeDpSetBuildsValidHierarchy) {
   EXPECT_EQ(view.value().header().level_count, h.value().levels.size());
   for (const ChunkInfo& c : view.value().chunks()) EXPECT_EQ(c.patch_id, 0u);
   EXPECT_EQ(test::error_code(build_dp_set_hierarchy({}, 0.1, 1.0, {}, params)), ErrorCode::invalid_argument);
+}
+
+// The default teapot (grid 70) would have four levels, the two coarsest both
+// sampled at min_sampling_grid: the coarsest, not delta_factor times smaller
+// than the next, is dropped when the levels are picked, kept when asked for.
+TEST(Hierarchy, SaturatedCoarsestLevelDroppedWhenLevelsArePicked) {
+  const Model teapot = builtin_model("teapot").value();
+  BuildOptions picked;
+  ASSERT_TRUE(picked.hierarchy) << "the hierarchy is the default";
+  ASSERT_EQ(patch_hierarchy_levels(picked.sampling.grid, picked.hierarchy_params), 4);
+  Result<BuiltStore> p = build_store(teapot, picked);
+  ASSERT_TRUE(p.ok()) << p.error().describe();
+  const std::vector<std::uint64_t>& lp = p.value().level_dps;
+  ASSERT_EQ(lp.size(), 3u);
+  EXPECT_LE(double(lp[0]) * picked.hierarchy_params.delta_factor, double(lp[1]));
+  EXPECT_EQ(p.value().contents.header.level_count, 3u);
+  ASSERT_TRUE(check_hierarchy(p.value().contents.chunks, 3).ok());
+
+  BuildOptions four = picked;
+  four.hierarchy_params.levels = 4;
+  Result<BuiltStore> f = build_store(teapot, four);
+  ASSERT_TRUE(f.ok()) << f.error().describe();
+  const std::vector<std::uint64_t>& lf = f.value().level_dps;
+  ASSERT_EQ(lf.size(), 4u);
+  EXPECT_GT(double(lf[0]) * four.hierarchy_params.delta_factor, double(lf[1])) << "the level the rule drops";
+  // The levels kept are the same build: the picked hierarchy is the four less their coarsest.
+  EXPECT_EQ(std::vector<std::uint64_t>(lf.begin() + 1, lf.end()), lp);
 }
 
 } // namespace
