@@ -18,7 +18,7 @@
 # command's output with one capture, command), compared exactly. Last, every file README
 # links to must exist.
 #
-# Cheap commands only (under a minute on 2 cores): four dpbuild runs of the teapot,
+# Cheap commands only (under a minute on 2 cores): five dpbuild runs of the teapot,
 # dpinfo --holes, a loopback dpserve + dpfetch, two headless dpview renders and the
 # raw-against-dpq render test. Without the GL client (DP_BUILD_CLIENT=OFF) the rows
 # that render are skipped, and say so.
@@ -53,6 +53,7 @@ cd "$tmp" || exit 1
 json() { json_field "$1" "$2"; }
 timeout 300 "$bin/dpbuild" teapot -o t.dps --json -q > t.json || fail "dpbuild teapot -o t.dps --json exited $?"
 timeout 300 "$bin/dpinfo" t.dps --holes teapot --json > holes.json || fail "dpinfo t.dps --holes teapot exited $?"
+timeout 300 "$bin/dpbuild" teapot --levels 1 -o one.dps --json -q > one.json || fail "dpbuild teapot --levels 1 exited $?"
 for c in raw draco meshopt; do
   timeout 300 "$bin/dpbuild" teapot --codec "$c" -o "$c.dps" -q || fail "dpbuild teapot --codec $c exited $?"
 done
@@ -72,6 +73,10 @@ if have_gl; then
     fail "dp_render_tests --gtest_filter='*SimplifiedTeapotInRawAndDpq*' failed"
 fi
 dps=$(json t.json dps) sampled=$(json t.json sampled_dps) bytes=$(json t.json bytes)
+# The hierarchy's levels, coarse to fine (their DP counts), and the DPs of all of them.
+level_dps=$(sed -n 's/.*"levels":\[\([0-9,]*\)\].*/\1/p' t.json | tr , ' ')
+level_count=$(wc -w <<< "$level_dps") all_dps=$(awk '{ s = 0; for (i = 1; i <= NF; i++) s += $i; print s }' <<< "$level_dps")
+one_bytes=$(json one.json bytes)
 size() { stat -c %s "$1" 2>/dev/null || echo 0; }
 csv() { # csv FILE KEY_COLUMN KEY VALUE_COLUMN [KEY2_COLUMN KEY2]: a cell of bench/results/FILE
   awk -F, -v kc="$2" -v k="$3" -v vc="$4" -v k2c="${5:-}" -v k2="${6:-}" '
@@ -97,9 +102,10 @@ headline() {
   "points of the true surface left uncovered")
     echo "exact $(json holes.json holes_uncovered)"; echo "exact $(json holes.json holes_samples)" ;;
   "store size")
-    echo "exact $bytes"; echo "exact $(div "$bytes" "$dps" %.2f)"; echo "exact $((sampled * 62))" ;;
+    echo "exact $bytes"; echo "exact $level_count"; echo "exact $all_dps"; echo "exact $(div "$bytes" "$all_dps" %.2f)"
+    echo "exact $(div "$bytes" "$one_bytes" %.2f)"; echo "exact $one_bytes"; echo "exact $((sampled * 62))" ;;
   "same DPs in raw / Draco / meshopt")
-    for c in raw draco meshopt; do echo "exact $(div "$(size "$c.dps")" "$dps" %.2f)"; done ;;
+    for c in raw draco meshopt; do echo "exact $(div "$(size "$c.dps")" "$all_dps" %.2f)"; done ;;
   "bytes on the wire for the whole model")
     echo "exact $(json fetch.json bytes_received)" ;;
   "PSNR against the exact surface, foreground / interior")
@@ -119,7 +125,7 @@ headline() {
     s=$(csv table1.csv model teapot fps_diffuse simplified yes) u=$(csv table1.csv model teapot fps_diffuse simplified no)
     echo "exact $s"; echo "exact $u"; echo "exact $(div "$s" "$u" %.1f)"
     echo "exact 5.87" ;; # the paper's ratio
-  "time to the complete picture over loopback (one run)")
+  "time to the complete picture over loopback through the demo's rate limit (one run)")
     echo "time" ;;
   *) echo "none" ;;
   esac
@@ -129,7 +135,7 @@ entries=("DPs sampled / stored" "points of the true surface left uncovered" "sto
   "same DPs in raw / Draco / meshopt" "bytes on the wire for the whole model"
   "PSNR against the exact surface, foreground / interior" "PSNR lost to dpq against raw, worst of three views"
   "at the paper's density: dp / best splat (ellipse)" "fps simplified / unsimplified, diffuse (one run)"
-  "time to the complete picture over loopback (one run)")
+  "time to the complete picture over loopback through the demo's rate limit (one run)")
 for e in "${entries[@]}"; do
   cut -f1 "$tmp/rows.tsv" | grep -qxF -- "$e" || fail "README headline table has no row '$e' (tests/cli/check_readme.sh checks it)"
 done
