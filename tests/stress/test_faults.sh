@@ -108,7 +108,8 @@ check "full disk: no temporary left" test -z "$(ls -A "$tmp/out" | grep -v '^m.d
 
 # ---- a damaged store ----------------------------------------------------------
 mkdir -p "$tmp/root"
-timeout 120 "$bin/dpbuild" teapot -o "$tmp/root/teapot.dps" --grid 30 --codec raw -q
+# One level, one chunk per patch: a damaged chunk leaves the other 31 to arrive.
+timeout 120 "$bin/dpbuild" teapot -o "$tmp/root/teapot.dps" --grid 30 --codec raw --levels 1 -q
 timeout 120 "$bin/dpbuild" sphere8 -o "$tmp/root/sphere8.dps" --grid 10 -q
 cp "$tmp/root/teapot.dps" "$tmp/teapot.good"
 # Flip one byte in the middle of the file: inside some chunk's payload (payloads are nearly all of it).
