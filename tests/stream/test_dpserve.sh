@@ -66,6 +66,12 @@ check "dpserve builtin restarts" start_server "$bin" "$tmp/again.log" --cache "$
 check "first start built the cache" grep -q building "$tmp/builtin.log"
 check "cache reused: nothing built ($(grep -c building "$tmp/again.log") lines)" test "$(grep -c building "$tmp/again.log")" = 0
 check "SIGTERM exits 0 again" stop_server TERM
+# A cache from before the hierarchy was the default holds one level (a dpq teapot): rebuilt.
+mkdir -p "$tmp/old-cache" && cp "$tmp/root/teapot.dps" "$tmp/old-cache/teapot.dps"
+check "dpserve builtin over a single-level cache starts" start_server "$bin" "$tmp/old.log" --cache "$tmp/old-cache"
+check "single-level cache rebuilt" grep -q building "$tmp/old.log"
+check "rebuilt cache is dpbuild's default" cmp -s "$tmp/old-cache/teapot.dps" "$tmp/default.dps"
+check "SIGTERM exits 0 after the rebuild" stop_server TERM
 
 # Bad command lines.
 expect_fail "missing root: exit 1, named" 1 "io: .*nowhere: cannot list" "$bin/dpserve" --root "$tmp/nowhere" --port 0
