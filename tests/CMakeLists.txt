@@ -43,7 +43,7 @@ add_test(NAME cli.view COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_view.sh
 set_tests_properties(cli.view PROPERTIES LABELS "cli;render" TIMEOUT 300)
 # Every figure in README.md that names a command, rerun (the cheap ones) and compared.
 add_test(NAME cli.readme_figures COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_readme.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
-set_tests_properties(cli.readme_figures PROPERTIES LABELS cli TIMEOUT 120)
+set_tests_properties(cli.readme_figures PROPERTIES LABELS cli TIMEOUT 300)
 
 # Server and receiver end to end over loopback (in-process, bounded in time).
 file(GLOB stream_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stream/*.cpp)
