@@ -62,6 +62,7 @@ int main(int argc, char** argv) {
   app.add_option("--levels", levels,
                  "levels of detail: 0 (default) picks them: each coarser level at 4 x epsilon, 2.5 x delta and the grid / 2.5, "
                  "down to a grid of 4, less a coarsest level holding over 1 / 2.5 of the next one's DPs; "
+                 "(meshes and clouds: k-d tree nodes, coarser levels until one node holds a level); "
                  "1 writes one level, one chunk per patch (format 1.2's layout)")
       ->capture_default_str()->check(CLI::Range(0, int(dp::k_store_max_levels)));
   app.add_option("--node-dps", hierarchy.target_node_dps,
@@ -114,6 +115,10 @@ int main(int argc, char** argv) {
     pa.sampling.epsilon = params.epsilon;
     pa.sampling.delta = params.delta;
     pa.simplify = !no_simplify;
+    pa.hierarchy = levels != 1 && !no_simplify;
+    pa.hierarchy_params = hierarchy;
+    pa.hierarchy_params.levels = levels;
+    pa.hierarchy_params.max_node_dps = 2 * hierarchy.target_node_dps;
     pa.check = check;
     pa.json = json;
     pa.quiet = quiet;

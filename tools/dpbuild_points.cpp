@@ -59,30 +59,72 @@ nlohmann::json estimator_json(const PointSet& ps, const CurvatureEstimate& e, co
   return j;
 }
 
-// The holes check of a written store: every DP decoded, the witnesses no DP
-// covers counted (count_holes_at), and the non-finite DPs.
+// The input's witnesses (point_set_witnesses) as plain surface samples.
+std::vector<SurfaceSample> witness_samples(const PointSet& ps, const CurvatureEstimate& e, const glm::dvec3& origin) {
+  const std::vector<CoverWitness> witnesses = point_set_witnesses(ps, e, origin);
+  std::vector<SurfaceSample> samples;
+  samples.reserve(witnesses.size());
+  for (const CoverWitness& w : witnesses) samples.push_back(w.sample);
+  return samples;
+}
+
+// The holes check of a written store, level by level (each level taken whole
+// must cover the input: hierarchy.hpp): a level's DPs decoded, the witnesses
+// none of them covers counted (count_holes_at, at the level's epsilon), and
+// the non-finite DPs of every level.
 struct PointCheck {
-  HolesReport holes;
+  HolesReport holes;                 // the finest level
+  std::vector<HolesReport> levels;   // coarse to fine
   std::uint64_t nonfinite = 0;
+  std::uint64_t uncovered_any_level() const {
+    std::uint64_t n = 0;
+    for (const HolesReport& h : levels) n += h.uncovered;
+    return n;
+  }
 };
 
 Result<PointCheck> check_point_store(const std::string& path, const PointSet& ps, const CurvatureEstimate& e) {
   Result<Store> store = Store::open(path);
   if (!store) return store.error();
   const StoreView& view = store.value().view();
-  std::vector<DifferentialPoint> all, chunk;
-  for (std::size_t i = 0; i < view.chunks().size(); ++i) {
-    if (Status st = decode_chunk(view, i, chunk); !st) return st.error();
-    all.insert(all.end(), chunk.begin(), chunk.end());
-  }
+  const std::vector<SurfaceSample> samples = witness_samples(ps, e, view.header().origin);
   PointCheck c;
-  for (const DifferentialPoint& d : all) c.nonfinite += is_finite(d) ? 0 : 1;
-  const std::vector<CoverWitness> witnesses = point_set_witnesses(ps, e, view.header().origin);
-  std::vector<SurfaceSample> samples;
-  samples.reserve(witnesses.size());
-  for (const CoverWitness& w : witnesses) samples.push_back(w.sample);
-  c.holes = count_holes_at(samples, all, default_coverage_tolerance(point_set_diagonal(ps), view.header().epsilon));
+  std::vector<DifferentialPoint> level, chunk;
+  for (std::uint32_t l = 0; l < view.header().level_count; ++l) {
+    const LevelRange r = level_range(view.chunks(), l);
+    level.clear();
+    double epsilon = view.header().epsilon;
+    for (std::uint32_t i = r.first; i < r.end; ++i) {
+      if (Status st = decode_chunk(view, i, chunk); !st) return st.error();
+      level.insert(level.end(), chunk.begin(), chunk.end());
+      if (view.chunks()[i].epsilon > 0) epsilon = view.chunks()[i].epsilon;
+    }
+    for (const DifferentialPoint& d : level) c.nonfinite += is_finite(d) ? 0 : 1;
+    c.levels.push_back(count_holes_at(samples, level, default_coverage_tolerance(point_set_diagonal(ps), epsilon)));
+  }
+  if (!c.levels.empty()) c.holes = c.levels.back();
   return c;
+}
+
+// The store's contents: one level, or the hierarchy over the simplified DPs,
+// every level covering the input's witnesses.
+Result<StoreContents> point_store_contents(const SampledModel& s, const PointSet& ps, const CurvatureEstimate& e,
+                                           const std::string& name, const PointBuildArgs& args,
+                                           std::vector<std::size_t>& level_dps) {
+  level_dps.clear();
+  if (!args.hierarchy) {
+    level_dps.push_back(s.dps.size());
+    return build_store_contents(s, name, args.codec);
+  }
+  const std::vector<SurfaceSample> surface = witness_samples(ps, e, s.origin);
+  Result<Hierarchy> h = build_dp_set_hierarchy(s.dps, s.epsilon, s.delta, s.origin, args.hierarchy_params, surface);
+  if (!h) return h.error();
+  for (const HierarchyLevel& l : h.value().levels) {
+    std::size_t n = 0;
+    for (const HierarchyNode& node : l.nodes) n += node.dps.size();
+    level_dps.push_back(n);
+  }
+  return hierarchy_store_contents(h.value(), name, args.codec);
 }
 
 } // namespace
@@ -118,7 +160,8 @@ int build_point_set_store(const PointBuildArgs& args) {
   const double seconds_simplify = args.simplify ? seconds_since(t_simplify) : 0.0;
   const SampledModel& s = sampled.value();
   const std::string name = std::filesystem::path(args.input).stem().string();
-  Result<StoreContents> contents = build_store_contents(s, name, args.codec);
+  std::vector<std::size_t> level_dps;
+  Result<StoreContents> contents = point_store_contents(s, ps, e, name, args, level_dps);
   if (!contents) return fail(contents.error());
   contents.value().note = nlohmann::json{{"estimator", estimator_settings(ps, e, args.estimator)}}.dump();
   Result<std::vector<std::uint8_t>> bytes = serialize_store(contents.value());
@@ -126,16 +169,18 @@ int build_point_set_store(const PointBuildArgs& args) {
   if (Status st = write_file_atomic(args.output, bytes.value()); !st) return fail(st.error());
   const double seconds = seconds_since(t0);
   if (!args.quiet)
-    std::fprintf(stderr, "dpbuild: wrote %s (%zu DPs%s; %zu bytes, %zu chunks) in %.3f s\n", args.output.c_str(),
-                 s.dps.size(), args.simplify ? "" : ", not simplified", bytes.value().size(), contents.value().chunks.size(), seconds);
+    std::fprintf(stderr, "dpbuild: wrote %s (%zu DPs in the finest of %zu levels%s; %zu bytes, %zu chunks) in %.3f s\n",
+                 args.output.c_str(), s.dps.size(), level_dps.size(), args.simplify ? "" : ", not simplified",
+                 bytes.value().size(), contents.value().chunks.size(), seconds);
   std::optional<PointCheck> check;
   if (args.check) {
     Result<PointCheck> c = check_point_store(args.output, ps, e);
     if (!c) return fail(c.error());
     check = c.value();
     if (!args.quiet)
-      std::fprintf(stderr, "dpbuild: check: %llu of %llu witnesses uncovered, %llu non-finite DPs\n",
+      std::fprintf(stderr, "dpbuild: check: %llu of %llu witnesses uncovered by the finest level, %llu by the coarser ones, %llu non-finite DPs\n",
                    (unsigned long long)check->holes.uncovered, (unsigned long long)check->holes.samples,
+                   (unsigned long long)(check->uncovered_any_level() - check->holes.uncovered),
                    (unsigned long long)check->nonfinite);
   }
   if (args.json) {
@@ -150,6 +195,7 @@ int build_point_set_store(const PointBuildArgs& args) {
                         {"delta", s.delta},
                         {"origin", {s.origin.x, s.origin.y, s.origin.z}},
                         {"dps", s.dps.size()},
+                        {"levels", level_dps},
                         {"simplified", args.simplify},
                         {"chunks", contents.value().chunks.size()},
                         {"bytes", bytes.value().size()},
@@ -167,11 +213,15 @@ int build_point_set_store(const PointBuildArgs& args) {
       j["holes_samples"] = check->holes.samples;
       j["holes_uncovered"] = check->holes.uncovered;
       j["holes_fraction"] = check->holes.fraction();
+      nlohmann::json per_level = nlohmann::json::array();
+      for (const HolesReport& h : check->levels)
+        per_level.push_back({{"uncovered", h.uncovered}, {"holes_fraction", h.fraction()}});
+      j["holes_levels"] = per_level;
       j["nonfinite_dps"] = check->nonfinite;
     }
     std::cout << j.dump() << "\n";
   }
-  return check && (check->holes.uncovered > 0 || check->nonfinite > 0) ? 3 : 0;
+  return check && (check->uncovered_any_level() > 0 || check->nonfinite > 0) ? 3 : 0;
 }
 
 } // namespace dp::tools

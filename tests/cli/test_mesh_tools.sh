@@ -35,6 +35,18 @@ check "simplified, said so" test "$(json_field "$tmp/mesh.json" simplified)" = t
 check "kind mesh" test "$(json_field "$tmp/mesh.json" kind)" = '"mesh"'
 check "no witness uncovered" test "$(json_field "$tmp/mesh.json" holes_uncovered)" = 0
 check "estimator settings in --json" grep -q '"estimator":{"degree":2,.*"orientation":"mesh winding"' "$tmp/mesh.json"
+# Levels of detail (the default; nodes of 128 DPs so this small mesh gets several):
+# every level covers every witness, --levels 1 writes one.
+timeout 120 "$bin/dpbuild" "$tmp/sphere.off" -o "$tmp/mesh_h.dps" --json -q --check --node-dps 128 > "$tmp/mesh_h.json"
+check "hierarchy build --check exit 0 (every level covers every witness)" test $? -eq 0
+check "hierarchy: 3 levels or more" python3 -c 'import json, sys; j = json.load(open(sys.argv[1]))
+sys.exit(not (len(j["levels"]) >= 3 and len(j["holes_levels"]) == len(j["levels"])
+              and all(l["uncovered"] == 0 for l in j["holes_levels"]) and j["levels"][-1] == j["dps"]))' "$tmp/mesh_h.json"
+timeout 60 "$bin/dpinfo" "$tmp/mesh_h.dps" --json > "$tmp/info_h.json"
+check "hierarchy: dpinfo reads as many levels" python3 -c 'import json, sys
+sys.exit(json.load(open(sys.argv[1]))["level_count"] != len(json.load(open(sys.argv[2]))["levels"]))' "$tmp/info_h.json" "$tmp/mesh_h.json"
+timeout 120 "$bin/dpbuild" "$tmp/sphere.off" -o "$tmp/mesh_1.dps" --json -q --levels 1 > "$tmp/mesh_1.json"
+check "--levels 1: one level" python3 -c 'import json, sys; sys.exit(len(json.load(open(sys.argv[1]))["levels"]) != 1)' "$tmp/mesh_1.json"
 timeout 120 "$bin/dpinfo" "$tmp/mesh.dps" --json --verify > "$tmp/info.json"
 check "dpinfo --verify exit 0" test $? -eq 0
 check "dpinfo nonfinite 0" test "$(json_field "$tmp/info.json" nonfinite)" = 0

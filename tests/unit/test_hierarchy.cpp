@@ -5,12 +5,14 @@
 // DP set without patches builds a valid hierarchy whose every level covers
 // the set; a saturated coarsest level is dropped when the levels are picked.
 #include "../lib/error_code.hpp"
+#include "mesh_fixtures.hpp"
 #include <dp/bytes.hpp>
 #include <dp/codec.hpp>
 #include <dp/coverage.hpp>
 #include <dp/hierarchy.hpp>
 #include <dp/model_builder.hpp>
 #include <dp/model_io.hpp>
+#include <dp/point_simplify.hpp>
 #include <dp/store_builder.hpp>
 
 #include <gtest/gtest.h>
@@ -276,6 +278,46 @@ TEST(Hierarchy, SaturatedCoarsestLevelDroppedWhenLevelsArePicked) {
   EXPECT_GT(double(lf[0]) * four.hierarchy_params.delta_factor, double(lf[1])) << "the level the rule drops";
   // The levels kept are the same build: the picked hierarchy is the four less their coarsest.
   EXPECT_EQ(std::vector<std::uint64_t>(lf.begin() + 1, lf.end()), lp);
+}
+
+// A simplified mesh's DPs (a jittered torus through the estimator, the
+// sampler and the simplifier, as dpbuild does) and its witnesses (vertices
+// and edge midpoints): given them, every level of the hierarchy covers each
+// witness, not just the DP centres.
+TEST(Hierarchy, DpSetHierarchyCoversTheGivenSurfaceSamplesAtEveryLevel) {
+  const test::TruthSet torus = test::torus_mesh(48, 120, 0.3);
+  const CurvatureEstimate est = estimate_curvature(torus.set, {}).value();
+  const SampledModel sampled = sample_point_set(torus.set, est, {}).value();
+  const SampledModel s = simplify_point_samples(torus.set, est, sampled, {}).value();
+  ASSERT_LT(s.dps.size(), torus.set.positions.size() / 2) << "simplified";
+  std::vector<SurfaceSample> surface;
+  for (const CoverWitness& w : point_set_witnesses(torus.set, est, s.origin)) surface.push_back(w.sample);
+  HierarchyParams params;
+  params.target_node_dps = 128;
+  const double diagonal = point_set_diagonal(torus.set);
+  // Witnesses no DP of a level covers, per level.
+  auto uncovered_per_level = [&](const Hierarchy& h) {
+    std::vector<std::size_t> out;
+    for (const HierarchyLevel& level : h.levels) {
+      std::vector<DifferentialPoint> all;
+      for (const HierarchyNode& n : level.nodes) all.insert(all.end(), n.dps.begin(), n.dps.end());
+      out.push_back(count_holes_at(surface, all, default_coverage_tolerance(diagonal, level.epsilon)).uncovered);
+    }
+    return out;
+  };
+  Result<Hierarchy> with = build_dp_set_hierarchy(s.dps, s.epsilon, s.delta, s.origin, params, surface);
+  ASSERT_TRUE(with.ok()) << with.error().describe();
+  ASSERT_GE(with.value().levels.size(), 3u);
+  const std::vector<std::size_t> covered_all = uncovered_per_level(with.value());
+  for (std::size_t l = 0; l < covered_all.size(); ++l) EXPECT_EQ(covered_all[l], 0u) << "level " << l;
+  // Without them the coarse levels cover the DP centres only, and miss witnesses between them.
+  Result<Hierarchy> without = build_dp_set_hierarchy(s.dps, s.epsilon, s.delta, s.origin, params);
+  ASSERT_TRUE(without.ok());
+  const std::vector<std::size_t> centres_only = uncovered_per_level(without.value());
+  EXPECT_EQ(centres_only.back(), 0u);
+  std::size_t missed = 0;
+  for (std::size_t n : centres_only) missed += n;
+  EXPECT_GT(missed, 0u) << "the witnesses do not tell the two apart";
 }
 
 } // namespace

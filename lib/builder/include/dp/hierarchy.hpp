@@ -99,9 +99,14 @@ Result<Hierarchy> build_patch_hierarchy(const Model& model, const SamplingParams
 // set itself (its epsilon and delta), split by a k-d tree into nodes of at
 // most params.target_node_dps; each coarser level keeps, node by node, a
 // subset of the finer DPs widened to epsilon x epsilon_factor and delta x
-// delta_factor that still covers (coverage.hpp) every finer DP's centre.
+// delta_factor that still covers (coverage.hpp) every finer DP's centre and
+// every point of `surface` (the input's own samples in the DPs' frame: a
+// mesh's vertices and edge midpoints, a cloud's points; empty: the centres
+// only), so each level taken whole covers what the finest covers.
+// Time: about (DPs + samples) x levels coverage tests.
 Result<Hierarchy> build_dp_set_hierarchy(std::span<const DifferentialPoint> dps, double epsilon, double delta,
-                                         const glm::dvec3& origin, const HierarchyParams& params);
+                                         const glm::dvec3& origin, const HierarchyParams& params,
+                                         std::span<const SurfaceSample> surface = {});
 
 // Encodes every node (one chunk each, on every core) into a format 1.3 store:
 // the table sorted by level, children contiguous, header epsilon and delta
