@@ -35,6 +35,7 @@ struct Survivors {
   std::vector<std::uint32_t> ids;  // global DP ids
   std::vector<std::uint32_t> tile; // the tile of each
   std::vector<float> radius;       // the coverage radius of each
+  std::vector<Coverer> cov;        // each as covers() tests it
   std::vector<Box> tile_bounds;    // of all the tile's sampled DPs
   float max_radius = 0.0f;
 };
@@ -56,6 +57,7 @@ Survivors index_survivors(const TileContext& ctx, const std::vector<Tile>& tiles
           s.ids.push_back(id);
           s.tile.push_back(t);
           s.radius.push_back(coverage_radius(dps[id], ctx.tol));
+          s.cov.push_back(make_coverer(dps[id], ctx.tol));
           s.max_radius = std::max(s.max_radius, s.radius.back());
         }
   }
@@ -162,7 +164,7 @@ private:
     bool safe = false;
     std::uint32_t owner = k_none;
     near_.any_near(w.sample.position, [&](std::uint32_t k) {
-      if (!may_cover(k, patch) || !covers(ctx_.sampled.dps[s_.ids[k]], w.sample, ctx_.tol, w.margin)) return false;
+      if (!may_cover(k, patch) || !covers(s_.cov[k], w.sample, ctx_.tol, w.margin)) return false;
       if (candidate_of_[k] == k_none) return safe = true;
       if (owner == k_none) owner = candidate_of_[k];
       return false;
@@ -205,7 +207,7 @@ private:
     const Witness& x = witnesses_[w];
     bool found = false, safe = false;
     near_.any_near(x.sample.position, [&](std::uint32_t k) {
-      if (k == cands_[c] || !may_cover(k, patch_[w]) || !covers(ctx_.sampled.dps[s_.ids[k]], x.sample, ctx_.tol, x.margin))
+      if (k == cands_[c] || !may_cover(k, patch_[w]) || !covers(s_.cov[k], x.sample, ctx_.tol, x.margin))
         return false;
       if (candidate_of_[k] == k_none) return safe = true;
       if (!found) to = candidate_of_[k], found = true;
@@ -229,7 +231,7 @@ private:
       for (std::uint32_t w = head_[c]; w != k_none && ok; w = next_[w]) {
         const Witness& x = witnesses_[w];
         if (last != k_none && alive_[s_.ids[cands_[last]]] &&
-            covers(dp(last), x.sample, ctx_.tol, x.margin)) {
+            covers(s_.cov[cands_[last]], x.sample, ctx_.tol, x.margin)) {
           moves.emplace_back(last, w);
           continue;
         }

@@ -24,43 +24,47 @@ static_assert(std::is_trivially_default_constructible_v<Witness>, "WitnessLists 
 // tail keeps the order a DP meets its witnesses in (which the "same coverer as
 // the last" shortcut of try_prune depends on) what it was with a vector per DP.
 // Witness k of DP p's cell starts at index p * per_dp + k, so a DP's first
-// witnesses lie together in memory.
+// witnesses lie together in memory; each link sits beside its witness (32 B,
+// two a cache line), so walking a list touches one line a witness, not two.
 class WitnessLists {
 public:
   static constexpr std::uint32_t k_none = UINT32_MAX;
   // The witness and link arrays are left uninitialised (every slot is
   // written before it is read): zeroing them cost a tenth of simplification.
   WitnessLists(std::size_t dps, std::size_t per_dp)
-      : per_dp_(per_dp), witnesses_(new Witness[dps * per_dp]), next_(new std::uint32_t[dps * per_dp]),
-        head_(dps, k_none), tail_(dps, k_none) {}
+      : per_dp_(per_dp), nodes_(new Node[dps * per_dp]), head_(dps, k_none), tail_(dps, k_none) {}
   // Slot k (< per_dp) of DP p's cell; fill it before link_initial().
-  Witness& slot(std::uint32_t p, std::size_t k) { return witnesses_[p * per_dp_ + k]; }
+  Witness& slot(std::uint32_t p, std::size_t k) { return nodes_[p * per_dp_ + k].witness; }
   // Gives every DP the per_dp witnesses of its cell, in slot order.
   void link_initial() {
     for (std::uint32_t p = 0; p < head_.size(); ++p) {
       const std::uint32_t first = std::uint32_t(p * per_dp_);
-      for (std::uint32_t k = 0; k + 1 < per_dp_; ++k) next_[first + k] = first + k + 1;
-      next_[first + per_dp_ - 1] = k_none;
+      for (std::uint32_t k = 0; k + 1 < per_dp_; ++k) nodes_[first + k].next = first + k + 1;
+      nodes_[first + per_dp_ - 1].next = k_none;
       head_[p] = first;
       tail_[p] = first + std::uint32_t(per_dp_ - 1);
     }
   }
-  const Witness& at(std::uint32_t w) const { return witnesses_[w]; }
+  const Witness& at(std::uint32_t w) const { return nodes_[w].witness; }
   std::uint32_t head(std::uint32_t p) const { return head_[p]; }
-  std::uint32_t next(std::uint32_t w) const { return next_[w]; }
+  std::uint32_t next(std::uint32_t w) const { return nodes_[w].next; }
   // Appends witness w (not in any list) to p's list.
   void append(std::uint32_t p, std::uint32_t w) {
-    next_[w] = k_none;
+    nodes_[w].next = k_none;
     if (tail_[p] == k_none) head_[p] = w;
-    else next_[tail_[p]] = w;
+    else nodes_[tail_[p]].next = w;
     tail_[p] = w;
   }
   void clear(std::uint32_t p) { head_[p] = tail_[p] = k_none; }
 
 private:
+  struct Node {
+    Witness witness;
+    std::uint32_t next;
+  };
+  static_assert(sizeof(Node) == 32);
   std::size_t per_dp_;
-  std::unique_ptr<Witness[]> witnesses_;
-  std::unique_ptr<std::uint32_t[]> next_;
+  std::unique_ptr<Node[]> nodes_;
   std::vector<std::uint32_t> head_, tail_;
 };
 
@@ -111,7 +115,11 @@ public:
         owned_(n_, std::size_t(ctx.params.witness_density) * std::size_t(ctx.params.witness_density)), alive_(n_, 1),
         mark_(n_, 0) {
     dps_.reserve(n_);
-    for (std::uint32_t id : global_) dps_.push_back(ctx.sampled.dps[id]);
+    cov_.reserve(n_);
+    for (std::uint32_t id : global_) {
+      dps_.push_back(ctx.sampled.dps[id]);
+      cov_.push_back(make_coverer(dps_.back(), ctx.tol));
+    }
     std::uint32_t first = 0;
     for (const TileBlock& b : tile.blocks) {
       block_first_.push_back(first);
@@ -162,7 +170,7 @@ public:
       while (w != WitnessLists::k_none) {
         const std::uint32_t after = owned_.next(w);
         const Witness& x = owned_.at(w);
-        if (!covers(dps_[p], x.sample, ctx_.tol, x.margin) && hand_over(p, w)) {
+        if (!covers(cov_[p], x.sample, ctx_.tol, x.margin) && hand_over(p, w)) {
           w = after;
           continue;
         }
@@ -213,7 +221,7 @@ private:
   bool hand_over(std::uint32_t p, std::uint32_t w) {
     const Witness& x = owned_.at(w);
     for (const Neighbour& q : nbrs_.of(p))
-      if (covers(dps_[q.id], x.sample, ctx_.tol, x.margin)) {
+      if (covers(cov_[q.id], x.sample, ctx_.tol, x.margin)) {
         orphans_moved_.emplace_back(q.id, w);
         return true;
       }
@@ -226,13 +234,13 @@ private:
     std::uint32_t last = UINT32_MAX; // neighbouring witnesses tend to share a coverer
     for (std::uint32_t k = owned_.head(p); k != WitnessLists::k_none; k = owned_.next(k)) {
       const Witness& w = owned_.at(k);
-      if (last != UINT32_MAX && covers(dps_[last], w.sample, ctx_.tol, w.margin)) {
+      if (last != UINT32_MAX && covers(cov_[last], w.sample, ctx_.tol, w.margin)) {
         moves.emplace_back(last, k);
         continue;
       }
       last = UINT32_MAX;
       for (const Neighbour& q : nbrs_.of(p))
-        if (alive_[q.id] && covers(dps_[q.id], w.sample, ctx_.tol, w.margin)) {
+        if (alive_[q.id] && covers(cov_[q.id], w.sample, ctx_.tol, w.margin)) {
           last = q.id;
           break;
         }
@@ -327,6 +335,7 @@ private:
   std::vector<std::uint32_t> global_; // tile-local id -> global DP id
   std::uint32_t n_;
   std::vector<DifferentialPoint> dps_; // the tile's DPs, by local id
+  std::vector<Coverer> cov_;           // the same, as covers() tests them
   std::vector<std::uint32_t> block_first_;
   NeighbourTable nbrs_;
   WitnessLists owned_;

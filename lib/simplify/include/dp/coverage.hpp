@@ -52,6 +52,44 @@ inline float coverage_radius(const DifferentialPoint& q, const CoverageTolerance
   return std::sqrt(q.lambda_u * q.lambda_u + q.lambda_v * q.lambda_v + h * h);
 }
 
+// What covers() needs of a DP, precomputed once for a DP tested against many
+// points (simplification tests each against hundreds of witnesses): its frame,
+// its shrunk half-widths and height bound. One cache line.
+struct Coverer {
+  glm::vec3 position, normal, dir_u, dir_v;
+  float half_u, half_v;  // lambda_u and lambda_v times (1 - reserve_relative)
+  float height;          // height_bound + tol.absolute
+  float height_reserve;  // reserve_absolute + reserve_relative * the longer half-width
+};
+static_assert(sizeof(Coverer) == 64);
+
+inline Coverer make_coverer(const DifferentialPoint& q, const CoverageTolerance& tol) {
+  const float keep = 1.0f - tol.reserve_relative;
+  return Coverer{q.position,
+                 q.normal,
+                 q.dir_u,
+                 q.dir_v,
+                 q.lambda_u * keep,
+                 q.lambda_v * keep,
+                 height_bound(q, tol.epsilon) + tol.absolute,
+                 tol.reserve_absolute + tol.reserve_relative * std::fmax(q.lambda_u, q.lambda_v)};
+}
+
+// covers() below for a precomputed DP: the same operations in the same order,
+// so the same answer bit for bit; tol must be the one c was made with.
+inline bool covers(const Coverer& c, const SurfaceSample& y, const CoverageTolerance& tol, float margin = 0.0f) {
+  const float cos_normals = y.normal.x * c.normal.x + y.normal.y * c.normal.y + y.normal.z * c.normal.z;
+  if (cos_normals < tol.min_normal_cos) return false;
+  const glm::vec3 d = y.position - c.position;
+  const float a = d.x * c.dir_u.x + d.y * c.dir_u.y + d.z * c.dir_u.z;
+  if (std::fabs(a) > c.half_u - margin - tol.reserve_absolute) return false;
+  const float b = d.x * c.dir_v.x + d.y * c.dir_v.y + d.z * c.dir_v.z;
+  if (std::fabs(b) > c.half_v - margin - tol.reserve_absolute) return false;
+  const float h = d.x * c.normal.x + d.y * c.normal.y + d.z * c.normal.z;
+  const float sin_normals = std::sqrt(std::fmax(0.0f, 1.0f - cos_normals * cos_normals));
+  return std::fabs(h) <= c.height - margin * sin_normals - c.height_reserve;
+}
+
 // y is covered by q when its projection onto q's tangent plane falls inside
 // q's rectangle, it lies within q's height bound of that plane, and its normal
 // is on q's side.
@@ -64,18 +102,7 @@ inline float coverage_radius(const DifferentialPoint& q, const CoverageTolerance
 // margin, so the surface between witnesses stays covered too.
 inline bool covers(const DifferentialPoint& q, const SurfaceSample& y, const CoverageTolerance& tol,
                    float margin = 0.0f) {
-  const float cos_normals = y.normal.x * q.normal.x + y.normal.y * q.normal.y + y.normal.z * q.normal.z;
-  if (cos_normals < tol.min_normal_cos) return false;
-  const glm::vec3 d = y.position - q.position;
-  const float keep = 1.0f - tol.reserve_relative;
-  const float a = d.x * q.dir_u.x + d.y * q.dir_u.y + d.z * q.dir_u.z;
-  if (std::fabs(a) > q.lambda_u * keep - margin - tol.reserve_absolute) return false;
-  const float b = d.x * q.dir_v.x + d.y * q.dir_v.y + d.z * q.dir_v.z;
-  if (std::fabs(b) > q.lambda_v * keep - margin - tol.reserve_absolute) return false;
-  const float h = d.x * q.normal.x + d.y * q.normal.y + d.z * q.normal.z;
-  const float sin_normals = std::sqrt(std::fmax(0.0f, 1.0f - cos_normals * cos_normals));
-  const float height_reserve = tol.reserve_absolute + tol.reserve_relative * std::fmax(q.lambda_u, q.lambda_v);
-  return std::fabs(h) <= height_bound(q, tol.epsilon) + tol.absolute - margin * sin_normals - height_reserve;
+  return covers(make_coverer(q, tol), y, tol, margin);
 }
 
 // The true surface of one patch at the cell centres of a grid x grid grid,
