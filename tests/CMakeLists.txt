@@ -37,6 +37,9 @@ add_test(NAME cli.layers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_laye
 set_tests_properties(cli.layers PROPERTIES LABELS cli TIMEOUT 120)
 add_test(NAME cli.up_axis COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_up_axis.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(cli.up_axis PROPERTIES LABELS "cli;render" TIMEOUT 300)
+# One thread and two build the same store, bytes and all.
+add_test(NAME cli.threads COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_threads.sh ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties(cli.threads PROPERTIES LABELS cli TIMEOUT 600)
 add_test(NAME cli.progress COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_progress.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(cli.progress PROPERTIES LABELS cli TIMEOUT 300)
 add_test(NAME cli.view COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_view.sh ${CMAKE_BINARY_DIR}/bin)
