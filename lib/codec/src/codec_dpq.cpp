@@ -546,14 +546,16 @@ struct Candidate {
   std::uint8_t predictor = 0;
 };
 
-// The candidates of an order request: with `best`, sampling, Morton and
-// chain order, and where sampling order is a grid, also its rows with each
-// grid predictor (a simplified patch can pass for a grid and still code
-// smaller as a chain).
+// The candidates of an order request: with `best`, sampling and chain
+// order, and where sampling order is a grid, also its rows with each grid
+// predictor (a simplified patch can pass for a grid and still code smaller as
+// a chain). Morton order is no candidate of `best`: encoded exhaustively, it
+// was the smallest on no chunk of any shipped model, so `best` no longer pays
+// for its sort and its estimate; it is coded when asked for.
 std::vector<Candidate> candidates_for(std::span<const DifferentialPoint> dps, DpqOrder request) {
   const std::size_t stride = request == DpqOrder::input || request == DpqOrder::best ? grid_stride(dps) : 0;
   std::vector<DpqOrder> orders{request};
-  if (request == DpqOrder::best) orders = {DpqOrder::input, DpqOrder::morton, DpqOrder::chain};
+  if (request == DpqOrder::best) orders = {DpqOrder::input, DpqOrder::chain};
   std::vector<Candidate> out;
   for (DpqOrder kind : orders) {
     const detail::PointOrder po = kind == DpqOrder::input    ? detail::PointOrder::input
@@ -570,36 +572,58 @@ std::vector<Candidate> candidates_for(std::span<const DifferentialPoint> dps, Dp
 // The most DPs estimated_bits looks at per candidate.
 constexpr std::size_t k_estimate_samples = 2048;
 
-// About the bits the range coder spends on one residual: its Elias-gamma length.
-std::uint64_t gamma_bits(double r) {
-  const double m = std::min(std::fabs(r), double(k_max_residual));
-  return m == 0.0 ? 1 : 2 * std::uint64_t(std::bit_width(std::uint32_t(m))) + 1;
-}
+// The empirical entropy, in bits, of the residuals of one stream: values up
+// to +-k_exact each a symbol, larger ones a symbol per sign and bit length
+// plus their bits below the leading one. An adaptive coder spends about this
+// (a fixed code like Elias gamma would charge a zero 1 bit where the coder
+// spends a fraction of one, and misjudge dense chunks that are mostly zeros).
+class ResidualEntropy {
+public:
+  void add(double r) {
+    const double m = std::min(std::fabs(r), double(k_max_residual));
+    const std::uint32_t a = std::uint32_t(m);
+    const int sign = r < 0 ? 1 : 0;
+    if (a <= k_exact) ++count_[sign * (k_exact + 1) + a];
+    else ++count_[2 * (k_exact + 1) + sign * 32 + std::bit_width(a)], extra_ += std::bit_width(a) - 1;
+    ++total_;
+  }
+  double bits() const {
+    double h = double(extra_);
+    for (std::uint32_t c : count_)
+      if (c != 0) h -= double(c) * std::log2(double(c) / double(total_));
+    return h;
+  }
 
-// A rough size of a candidate's position and curvature residuals, from at
-// most k_estimate_samples DPs spread evenly over the chunk. The true DPs
-// stand in for the decoded ones, so every sampled DP is predicted alone, with
-// no chain through the others. Frames are left out: every candidate predicts
-// them from the predecessor the same way. `ordered`, `ou`, `ov`: scratch.
-std::uint64_t estimated_bits(std::span<const DifferentialPoint> dps, const Candidate& c, const DpqParams& params,
-                             const CurvatureCodes& codes, std::vector<DifferentialPoint>& ordered,
-                             std::vector<std::int32_t>& ou, std::vector<std::int32_t>& ov) {
-  const std::size_t n = dps.size();
+private:
+  static constexpr std::uint32_t k_exact = 15;
+  std::array<std::uint32_t, 2 * (k_exact + 1) + 64> count_{};
+  std::uint64_t extra_ = 0, total_ = 0;
+};
+
+// A size, in bits, of a candidate's position and curvature residuals, from at
+// most k_estimate_samples DPs spread evenly over the chunk, scaled to the
+// whole chunk. The true DPs stand in for the decoded ones, so every sampled
+// DP is predicted alone, with no chain through the others. Frames are left
+// out: every candidate predicts them from the predecessor the same way.
+// `ordered`, `ou`, `ov`: the chunk's DPs and curvature codes in c's order.
+double estimated_bits(const Candidate& c, const DpqParams& params, std::span<const DifferentialPoint> ordered,
+                      std::span<const std::int32_t> ou, std::span<const std::int32_t> ov) {
+  const std::size_t n = ordered.size();
   if (n == 0) return 0;
-  ordered.resize(n), ou.resize(n), ov.resize(n);
-  for (std::size_t i = 0; i < n; ++i) ordered[i] = dps[c.order[i]], ou[i] = codes.u[c.order[i]], ov[i] = codes.v[c.order[i]];
   const Decoded d{ordered, ou, ov, c.stride, c.predictor, to_d(ordered[0].position)};
   const std::size_t step = std::max<std::size_t>(1, n / k_estimate_samples);
-  std::uint64_t bits = 0;
+  std::array<ResidualEntropy, 5> streams; // position x, y, z, curvature codes u, v
   for (std::size_t i = 1; i < n; i += step) {
     const Prediction p = predict(d, i);
     std::array<double, 3> r;
     double x, y, zp;
     position_residual(to_d(ordered[i].position) - p.origin, p, params.position_step, r, x, y, zp);
-    bits += gamma_bits(r[0]) + gamma_bits(r[1]) + gamma_bits(r[2]);
-    bits += gamma_bits(double(ou[i] - p.cu)) + gamma_bits(double(ov[i] - p.cv));
+    for (int k = 0; k < 3; ++k) streams[k].add(r[k]);
+    streams[3].add(double(ou[i] - p.cu)), streams[4].add(double(ov[i] - p.cv));
   }
-  return bits;
+  double bits = 0.0;
+  for (const ResidualEntropy& e : streams) bits += e.bits();
+  return bits * double(step);
 }
 
 // The payload of candidate c from its residuals.
@@ -652,11 +676,17 @@ Status encode_dpq(std::span<const DifferentialPoint> dps, const DpqParams& param
   const std::vector<Candidate> candidates = candidates_for(dps, options.order);
   std::size_t chosen = 0;
   if (!options.exhaustive && candidates.size() > 1) {
-    std::uint64_t fewest = std::numeric_limits<std::uint64_t>::max();
+    double fewest = std::numeric_limits<double>::infinity();
     std::vector<DifferentialPoint> ordered;
     std::vector<std::int32_t> ou, ov;
     for (std::size_t k = 0; k < candidates.size(); ++k) {
-      const std::uint64_t bits = estimated_bits(dps, candidates[k], params, codes, ordered, ou, ov);
+      if (k == 0 || candidates[k].kind != candidates[k - 1].kind) { // the sampling-order candidates share one order
+        const std::vector<std::uint32_t>& order = candidates[k].order;
+        ordered.resize(dps.size()), ou.resize(dps.size()), ov.resize(dps.size());
+        for (std::size_t i = 0; i < dps.size(); ++i)
+          ordered[i] = dps[order[i]], ou[i] = codes.u[order[i]], ov[i] = codes.v[order[i]];
+      }
+      const double bits = estimated_bits(candidates[k], params, ordered, ou, ov);
       if (bits < fewest) fewest = bits, chosen = k;
     }
   }

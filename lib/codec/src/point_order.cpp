@@ -93,7 +93,7 @@ std::vector<std::uint32_t> chain_order(std::span<const DifferentialPoint> dps) {
     slot[i] = last;
   };
 
-  const std::vector<std::uint32_t> fallback = morton_order(dps);
+  std::vector<std::uint32_t> fallback; // Morton order, computed at the first jump
   std::vector<char> visited(n, 0);
   std::size_t fallback_pos = 0;
   std::vector<std::uint32_t> order;
@@ -109,24 +109,33 @@ std::vector<std::uint32_t> chain_order(std::span<const DifferentialPoint> dps) {
     const int cx = cell_of(p, 0), cy = cell_of(p, 1), cz = cell_of(p, 2);
     double best = std::numeric_limits<double>::infinity();
     std::int64_t best_i = -1;
+    const auto scan = [&](int x, int y, int z) {
+      const std::size_t c = (std::size_t(z) * dim[1] + y) * dim[0] + x;
+      for (std::uint32_t s = start[c]; s < start[c] + live[c]; ++s) {
+        const std::uint32_t j = members[s];
+        const glm::vec3 d = dps[j].position - p;
+        const double dist = double(glm::dot(d, d));
+        if (dist < best || (dist == best && j < best_i)) best = dist, best_i = j;
+      }
+    };
     for (int shell = 0; shell <= k_max_shell; ++shell) {
-      for (int z = cz - shell; z <= cz + shell; ++z)
-        for (int y = cy - shell; y <= cy + shell; ++y)
-          for (int x = cx - shell; x <= cx + shell; ++x) {
-            if (std::max({std::abs(x - cx), std::abs(y - cy), std::abs(z - cz)}) != shell) continue;
-            if (x < 0 || y < 0 || z < 0 || x >= dim[0] || y >= dim[1] || z >= dim[2]) continue;
-            const std::size_t c = (std::size_t(z) * dim[1] + y) * dim[0] + x;
-            for (std::uint32_t s = start[c]; s < start[c] + live[c]; ++s) {
-              const std::uint32_t j = members[s];
-              const glm::vec3 d = dps[j].position - p;
-              const double dist = double(glm::dot(d, d));
-              if (dist < best || (dist == best && j < best_i)) best = dist, best_i = j;
-            }
+      // The cells at Chebyshev distance `shell`, clipped to the grid: whole
+      // rows on the shell's faces, the two end cells on the rows between.
+      const int x0 = std::max(cx - shell, 0), x1 = std::min(cx + shell, dim[0] - 1);
+      for (int z = std::max(cz - shell, 0); z <= std::min(cz + shell, dim[2] - 1); ++z)
+        for (int y = std::max(cy - shell, 0); y <= std::min(cy + shell, dim[1] - 1); ++y) {
+          if (std::abs(z - cz) == shell || std::abs(y - cy) == shell) {
+            for (int x = x0; x <= x1; ++x) scan(x, y, z);
+          } else {
+            if (cx - shell >= 0) scan(cx - shell, y, z);
+            if (shell > 0 && cx + shell < dim[0]) scan(cx + shell, y, z);
           }
+        }
       // Everything in later shells is at least shell * cell away.
       if (best_i >= 0 && std::sqrt(best) <= double(shell) * cell) break;
     }
     if (best_i < 0) {
+      if (fallback.empty()) fallback = morton_order(dps);
       while (visited[fallback[fallback_pos]]) ++fallback_pos;
       best_i = fallback[fallback_pos];
     }
