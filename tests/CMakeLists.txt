@@ -4,7 +4,8 @@ include(GoogleTest)
 file(GLOB unit_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
 add_executable(dp_unit_tests ${unit_sources})
 target_link_libraries(dp_unit_tests PRIVATE dp_mesh dp_builder dp_simplify dp_client dp_net dp_protocol dp_server dp_http GTest::gtest_main)
-target_compile_definitions(dp_unit_tests PRIVATE DP_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/data/models")
+target_compile_definitions(dp_unit_tests PRIVATE DP_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/data/models"
+                                                 DP_TEST_FUZZ_CHUNK_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus_chunk_decoder")
 gtest_discover_tests(dp_unit_tests TEST_FILTER "-SimplifyTeapot.*:CurvatureCloud.*" PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
 # The full-size teapot simplification: too slow for the sanitizer pass, so not labelled unit.

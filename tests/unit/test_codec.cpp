@@ -167,6 +167,46 @@ TEST(Dpq, EveryOrderDecodesWithinBounds) {
   }
 }
 
+// Payload format 3 (written by an earlier build, read by this one with its
+// own frame rounding): a committed teapot grid-30 chunk, a fuzz seed (codec
+// byte, u16 count, payload; header as tests/fuzz/fuzz_chunk_decoder.cpp
+// sets it), decodes within the bounds of the DPs it was encoded from, and
+// the same payload relabelled format 2 does not decode to the same DPs.
+TEST(Dpq, ReadsPayloadFormat3) {
+  std::FILE* f = std::fopen(DP_TEST_FUZZ_CHUNK_DIR "/dpq_format3_teapot_30", "rb");
+  ASSERT_NE(f, nullptr);
+  std::vector<std::uint8_t> seed(1 << 16);
+  seed.resize(std::fread(seed.data(), 1, seed.size(), f));
+  std::fclose(f);
+  ASSERT_GT(seed.size(), 3u);
+  ASSERT_EQ(seed[3], k_dpq_format_newton);
+  SamplingParams sp;
+  sp.grid = 30;
+  const SampledModel s = sample_model(builtin_model("teapot").value(), sp).value();
+  const std::span<const DifferentialPoint> truth(s.dps.data(), s.patch_first[1]);
+  ASSERT_EQ(std::size_t(seed[1] | seed[2] << 8), truth.size());
+  StoreHeader h;
+  h.codec = Codec::dpq, h.epsilon = 0.1, h.delta = 0.05;
+  h.bounds_min = glm::dvec3(-2.0), h.bounds_max = glm::dvec3(2.0);
+  h.dpq = dpq_params_for(4.0);
+  const std::span<const std::uint8_t> payload(seed.data() + 3, seed.size() - 3);
+  std::vector<DifferentialPoint> out(truth.size());
+  ASSERT_TRUE(decode_chunk_payload(h, payload, out).ok());
+  CompareStats st;
+  compare_dps(truth, out, 1e-3 / diagonal(h), st);
+  EXPECT_EQ(st.unmatched, 0u);
+  EXPECT_LE(st.max_position_error, dpq_max_position_error(h.dpq) * 1.001);
+  EXPECT_LE(st.max_frame_degrees, dpq_max_frame_error_degrees(h.dpq));
+  EXPECT_LE(st.max_curvature_relative, k_dpq_max_curvature_relative_error);
+  std::vector<std::uint8_t> as_format2(payload.begin(), payload.end());
+  as_format2[0] = k_dpq_format;
+  std::vector<DifferentialPoint> other(truth.size());
+  if (decode_chunk_payload(h, as_format2, other).ok()) {
+    EXPECT_NE(std::memcmp(out.data(), other.data(), out.size() * sizeof(DifferentialPoint)), 0)
+        << "formats 2 and 3 round frames alike";
+  }
+}
+
 TEST(Dpq, HalfWidthsRecomputedAndColoursFromPalette) {
   Chunk c = sample_chunk(builtin_model("sphere8").value(), 10, Codec::dpq, 0);
   for (std::size_t i = 0; i < c.dps.size(); ++i) c.dps[i].diffuse = Rgb8{std::uint8_t(i % 3 * 100), 7, 9};
@@ -225,7 +265,8 @@ TEST(Baselines, DracoAndMeshoptMeetTheSameBounds) {
 
 // How many one-bit flips of the 6 x 6 chunk each decoder takes (the payload
 // formats detect the rest; the store's chunk checksum catches them all).
-// Measured, of every flip: dpq 48 of 281 (payload formats 2 and 3), meshopt 397 of 504, draco 1183 of
+// Measured, of every flip: dpq 49 of 281 (48 while format 3 was the only one read: the flip
+// of the format byte's low bit now reads the payload as format 3), meshopt 397 of 504, draco 1183 of
 // 1314, raw 2232 of 2232 (raw has no redundancy). Asserted: the finite-DP check
 // ran on decoded flips (at least 40 each), and no decoder takes more flips than
 // measured (one that stopped detecting damage fails).
@@ -234,7 +275,7 @@ void expect_flips_decoded(Codec codec, std::size_t decoded, std::size_t flips) {
     Codec codec;
     std::size_t decoded, flips;
   };
-  for (const Measured& m : {Measured{Codec::dpq, 48, 281}, Measured{Codec::meshopt, 397, 504},
+  for (const Measured& m : {Measured{Codec::dpq, 49, 281}, Measured{Codec::meshopt, 397, 504},
                             Measured{Codec::draco, 1183, 1314}, Measured{Codec::raw, 2232, 2232}}) {
     if (m.codec != codec) continue;
     EXPECT_EQ(flips, m.flips) << "payload size changed: re-measure";
@@ -311,10 +352,8 @@ TEST(Decoders, DpqNamedErrors) {
   std::vector<std::uint8_t> p = payload;
   p[0] = 9;
   EXPECT_EQ(code_of(p), ErrorCode::unsupported_version);
-  for (std::uint8_t old_format : {1, 2}) {
-    p = payload, p[0] = old_format;
-    EXPECT_EQ(code_of(p), ErrorCode::unsupported_version) << "format " << int(old_format) << " payloads are refused";
-  }
+  p = payload, p[0] = 1;
+  EXPECT_EQ(code_of(p), ErrorCode::unsupported_version) << "format 1 payloads are refused";
   p = payload, p[3] = 0x80;
   EXPECT_EQ(code_of(p), ErrorCode::corrupt) << "unknown predictor bits";
   p = payload, p.push_back(0);

@@ -201,14 +201,24 @@ Prediction predict(const Decoded& d, std::size_t i) {
 
 double predicted_height(const Prediction& p, double x, double y) { return 0.5 * (p.k_u * x * x + p.k_v * y * y); }
 
+// How predicted and decoded frames are rounded: payload format 2 (written)
+// normalises with a square root and rotates with rotate_between; format 3
+// (read only) wrote the tilt out for an orthonormal frame and replaced the
+// normalisations by a Newton step. Both are exact up to rounding, but encoder
+// and decoder must round alike, so a reader follows the payload's format.
+enum class FrameRounding { exact, newton };
+
 // The frame predicted at tangent offset (x, y) from frame f with principal
 // curvatures k_u, k_v: f rotated with the normal its shape operator predicts
 // there, n' = (n - a u - b v) / s with a = k_u x, b = k_v y, s = sqrt(1 + a^2 + b^2).
-// The minimal rotation n -> n' (about w = (b u - a v) / s), written out for an
-// orthonormal f: one square root and one division (the general
-// rotate_between costs a division per axis and a normalisation).
-Frame tilted_frame(const Frame& f, double k_u, double k_v, double x, double y) {
+// Format 3 wrote the minimal rotation n -> n' (about w = (b u - a v) / s) out
+// for an orthonormal f: one square root and one division.
+Frame tilted_frame(const Frame& f, double k_u, double k_v, double x, double y, FrameRounding rounding) {
   const double a = k_u * x, b = k_v * y;
+  if (rounding == FrameRounding::exact) {
+    const dvec3 n = normalized(f.n - (f.u * a + f.v * b));
+    return {rotate_between(f.n, n, f.u), rotate_between(f.n, n, f.v), n};
+  }
   const double s = std::sqrt(1.0 + a * a + b * b);
   const double g = 1.0 / (s * (s + 1.0)); // 1 / (s^2 (1 + 1/s))
   const double inv = g * (s + 1.0);       // 1 / s
@@ -258,8 +268,7 @@ struct RotationCode {
 };
 
 // One Newton step towards an orthonormal frame (n and u to unit length, u
-// off n, v = n x u): exact to second order in the frames' rounding, so
-// rounding never accumulates along a chain, with no square root or division.
+// off n, v = n x u): exact to second order in the frames' rounding (format 3).
 Frame renormalized(const dvec3& u, const dvec3& n) {
   const dvec3 nn = n * (1.5 - 0.5 * glm::dot(n, n));
   const dvec3 uo = u - nn * glm::dot(u, nn);
@@ -269,8 +278,10 @@ Frame renormalized(const dvec3& u, const dvec3& n) {
 
 // Rebuilds the frame from the prediction and a rotation code. False when the
 // code is not a valid unit quaternion. The three coded components hold at
-// most 0.75 + 4 step < 1, so the rebuilt quaternion is a unit one as it is.
-bool apply_rotation(const Frame& pred, const RotationCode& code, double step, Frame& out) {
+// most 0.75 + 4 step < 1, so the rebuilt quaternion is a unit one up to
+// rounding; format 2 normalises it and the frame exactly, format 3 did not
+// normalise it and took one Newton step on the frame.
+bool apply_rotation(const Frame& pred, const RotationCode& code, double step, FrameRounding rounding, Frame& out) {
   if (code.index < 0 || code.index > 3) return false;
   std::array<double, 4> q{};
   double sum = 0.0;
@@ -281,13 +292,16 @@ bool apply_rotation(const Frame& pred, const RotationCode& code, double step, Fr
   }
   // The largest component is at least 1/2, so the others hold at most 3/4.
   if (!(sum <= 0.75 + 4.0 * step)) return false;
-  q[code.index] = std::sqrt(1.0 - sum);
-  const double w = q[0], x = q[1], y = q[2], z = q[3];
+  const bool exact = rounding == FrameRounding::exact;
+  q[code.index] = std::sqrt(exact ? std::max(0.0, 1.0 - sum) : 1.0 - sum);
+  const double inv = exact ? 1.0 / std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]) : 1.0;
+  const double w = q[0] * inv, x = q[1] * inv, y = q[2] * inv, z = q[3] * inv;
   // Columns 0 and 2 of the rotation matrix: the new u and n in the predicted frame.
   const dvec3 col_u(1 - 2 * (y * y + z * z), 2 * (x * y + z * w), 2 * (x * z - y * w));
   const dvec3 col_n(2 * (x * z + y * w), 2 * (y * z - x * w), 1 - 2 * (x * x + y * y));
-  out = renormalized(pred.u * col_u.x + pred.v * col_u.y + pred.n * col_u.z,
-                     pred.u * col_n.x + pred.v * col_n.y + pred.n * col_n.z);
+  const dvec3 u = pred.u * col_u.x + pred.v * col_u.y + pred.n * col_u.z;
+  const dvec3 n = pred.u * col_n.x + pred.v * col_n.y + pred.n * col_n.z;
+  out = exact ? orthonormalized(u, n) : renormalized(u, n);
   return true;
 }
 
@@ -401,7 +415,7 @@ struct Quantizer {
   void frame(const DifferentialPoint& t, const Prediction& p, std::size_t i, double x, double y,
              DifferentialPoint& out) const {
     const Frame truth = frame_of(t);
-    const Frame straight = i == 0 ? first_frame(t.normal, t.dir_u) : tilted_frame(p.frame, p.k_u, p.k_v, x, y);
+    const Frame straight = i == 0 ? first_frame(t.normal, t.dir_u) : tilted_frame(p.frame, p.k_u, p.k_v, x, y, FrameRounding::exact);
     const std::int32_t turns = closest_turn(straight, truth); // leaves the smallest rotation
     const Frame pf = quarter_turns(straight, turns);
     res.s[s_rot_turn][i] = turns;
@@ -409,7 +423,7 @@ struct Quantizer {
     double step = params.frame_step;
     const RotationCode code = rotation_within_bound(t, pf, truth, fine, step);
     Frame f;
-    apply_rotation(pf, code, step, f);
+    apply_rotation(pf, code, step, FrameRounding::exact, f);
     res.s[s_rot_fine][i] = fine;
     res.s[s_rot_index][i] = code.index;
     res.s[s_rot_a][i] = code.c[0], res.s[s_rot_b][i] = code.c[1], res.s[s_rot_c][i] = code.c[2];
@@ -425,7 +439,7 @@ struct Quantizer {
                                      std::int32_t& fine, double& step) const {
     const auto angle_of = [&](const RotationCode& c, double st) {
       Frame g;
-      if (!apply_rotation(pf, c, st, g)) return std::numeric_limits<double>::infinity();
+      if (!apply_rotation(pf, c, st, FrameRounding::exact, g)) return std::numeric_limits<double>::infinity();
       DifferentialPoint probe = t;
       store_frame(g, probe);
       return frame_angle_radians(probe, t);
@@ -711,6 +725,7 @@ namespace {
 
 // A payload's fixed header, palette and residual bytes, validated.
 struct DpqPayload {
+  FrameRounding rounding = FrameRounding::exact; // format 2 exact, format 3 newton
   std::uint8_t predictor = 0;
   std::uint32_t count = 0, stride = 0;
   glm::vec3 origin{0.0f}, first_normal{0.0f}, first_u{0.0f};
@@ -743,9 +758,11 @@ Status read_dpq_payload(std::span<const std::uint8_t> payload, std::size_t expec
     return make_error(ErrorCode::truncated, "dpq payload of " + std::to_string(payload.size()) +
                                                 " bytes is shorter than its " + std::to_string(k_fixed_header_bytes) +
                                                 "-byte header");
-  if (format != k_dpq_format)
+  if (format != k_dpq_format && format != k_dpq_format_newton)
     return make_error(ErrorCode::unsupported_version, "dpq payload format " + std::to_string(format) +
-                                                          ", this build reads " + std::to_string(k_dpq_format));
+                                                          ", this build reads " + std::to_string(k_dpq_format) +
+                                                          " and " + std::to_string(k_dpq_format_newton));
+  h.rounding = format == k_dpq_format ? FrameRounding::exact : FrameRounding::newton;
   if (order > std::uint8_t(DpqOrder::chain) || entropy != 0 || (h.predictor & ~k_predictor_mask) != 0)
     return make_error(ErrorCode::corrupt, "dpq payload header has unknown order / entropy / predictor values");
   if (h.count != expected_count)
@@ -824,9 +841,9 @@ struct Reconstructor {
     if (turns < 0 || turns > 3) return fail("invalid quarter-turn count");
     if (fine != 0 && fine != 1) return fail("invalid frame precision flag");
     Frame f;
-    const Frame straight = first ? first_frame(h.first_normal, h.first_u) : tilted_frame(p.frame, p.k_u, p.k_v, x, y);
+    const Frame straight = first ? first_frame(h.first_normal, h.first_u) : tilted_frame(p.frame, p.k_u, p.k_v, x, y, h.rounding);
     const double step = fine ? params.frame_step * k_fine_frame_step : params.frame_step;
-    if (!apply_rotation(quarter_turns(straight, turns), code, step, f)) return fail("invalid rotation code");
+    if (!apply_rotation(quarter_turns(straight, turns), code, step, h.rounding, f)) return fail("invalid rotation code");
     store_frame(f, dp);
 
     const std::int64_t cu_next = std::int64_t(p.cu) + res.s[s_k_u][i], cv_next = std::int64_t(p.cv) + res.s[s_k_v][i];
