@@ -1,6 +1,8 @@
 // dpbench: the codec table. For each model: bytes per DP of raw, dpq, draco
-// and meshopt on the same DPs at the same error bounds, encode and decode
-// speed (M DPs/s, one thread) and the measured maximum errors; then dpq's
+// and meshopt on the same DPs at the same error bounds, encode speed (M DPs/s
+// of wall time, on DP_THREADS threads: DP_THREADS=1 for one thread), decode
+// speed on one thread and chunk by chunk on --threads threads (wall time),
+// and the measured maximum errors; then dpq's
 // size per coding order. Prints Markdown. With --paper, the paper's tables
 // instead (dpbench_paper.hpp).
 #include "dpbench_paper.hpp"
@@ -8,6 +10,7 @@
 #include <dp/codec.hpp>
 #include <dp/compare.hpp>
 #include <dp/model_io.hpp>
+#include <dp/parallel.hpp>
 #include <dp/sampling.hpp>
 #include <dp/store_builder.hpp>
 #include <dp/warp.hpp>
@@ -55,12 +58,31 @@ dp::SampledModel thin(const dp::SampledModel& s, double fraction, std::uint64_t 
 }
 
 struct Row {
-  double bytes_per_dp = 0, encode_mdps = 0, decode_mdps = 0;
+  double bytes_per_dp = 0, encode_mdps = 0, decode_mdps = 0, decode_threads_mdps = 0;
   dp::CompareStats errors;
   double diagonal = 1;
 };
 
-Row measure(const dp::SampledModel& s, dp::Codec codec, double min_seconds) {
+// DPs per second of wall time decoding every chunk, the chunks spread over
+// `threads` threads (dp::parallel_for, each chunk into its own buffer, as a
+// client's decode pool does), repeated for at least min_seconds.
+double decode_on_threads(const dp::StoreContents& contents, unsigned threads, double min_seconds) {
+  std::vector<std::vector<dp::DifferentialPoint>> out(contents.chunks.size());
+  for (std::size_t i = 0; i < out.size(); ++i) out[i].resize(contents.chunks[i].dp_count);
+  std::size_t dps = 0;
+  for (const dp::ChunkInfo& c : contents.chunks) dps += c.dp_count;
+  int rounds = 0;
+  const auto t0 = Clock::now();
+  do {
+    dp::parallel_for(out.size(), threads, [&](std::size_t i) {
+      if (!dp::decode_chunk_payload(contents.header, contents.payloads[i], out[i])) std::exit(1);
+    });
+    ++rounds;
+  } while (seconds(t0) < min_seconds);
+  return double(dps) * rounds / seconds(t0);
+}
+
+Row measure(const dp::SampledModel& s, dp::Codec codec, double min_seconds, unsigned threads) {
   const auto t_encode = Clock::now();
   const dp::StoreContents contents = dp::build_store_contents(s, "bench", codec).value();
   const double encode_s = seconds(t_encode);
@@ -91,6 +113,7 @@ Row measure(const dp::SampledModel& s, dp::Codec codec, double min_seconds) {
     ++rounds;
   } while (seconds(t_decode) < min_seconds);
   row.decode_mdps = double(s.dps.size()) * rounds / seconds(t_decode) * 1e-6;
+  row.decode_threads_mdps = decode_on_threads(contents, threads, min_seconds) * 1e-6;
   return row;
 }
 
@@ -104,6 +127,9 @@ int main(int argc, char** argv) {
   bool quick = false;
   app.add_option("--min-seconds", min_seconds, "minimum decode timing per row")->capture_default_str();
   app.add_flag("--quick", quick, "small grids only (a smoke run)");
+  unsigned threads = dp::default_thread_count();
+  app.add_option("--threads", threads, "threads of the second decode column (default: DP_THREADS, else every core)")
+      ->check(CLI::Range(1, 1024));
   bool paper = false;
   dp::bench::PaperOptions paper_options;
   CLI::Option* paper_flag = app.add_flag("--paper", paper, "the paper's tables instead of the codec table (under two "
@@ -140,18 +166,18 @@ int main(int argc, char** argv) {
   cases.push_back({"geomdl_surface01 --grid " + std::to_string(quick ? 25 : 160), sample(bspline, quick ? 25 : 160)});
   cases.push_back({"sphere8 --grid " + std::to_string(dense), sample(sphere, dense)});
 
-  std::printf("| model | DPs | codec | B/DP | vs dpq | encode M DP/s | decode M DP/s | max pos err (diag) | "
-              "max frame err (deg) | max curv err (rel) | colours |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| model | DPs | codec | B/DP | vs dpq | encode M DP/s | decode M DP/s | decode M DP/s, %u threads | "
+              "max pos err (diag) | max frame err (deg) | max curv err (rel) | colours |\n", threads);
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Case& c : cases) {
     const dp::Codec codecs[] = {dp::Codec::raw, dp::Codec::dpq, dp::Codec::draco, dp::Codec::meshopt};
     Row rows[4];
-    for (int k = 0; k < 4; ++k) rows[k] = measure(c.sampled, codecs[k], min_seconds);
+    for (int k = 0; k < 4; ++k) rows[k] = measure(c.sampled, codecs[k], min_seconds, threads);
     for (int k = 0; k < 4; ++k) {
       const Row& r = rows[k];
-      std::printf("| %s | %zu | %s | %.2f | %.2fx | %.2f | %.2f | %.2e | %.3f | %.4f | %s |\n", c.label.c_str(),
+      std::printf("| %s | %zu | %s | %.2f | %.2fx | %.2f | %.2f | %.2f | %.2e | %.3f | %.4f | %s |\n", c.label.c_str(),
                   c.sampled.dps.size(), dp::codec_name(codecs[k]), r.bytes_per_dp, r.bytes_per_dp / rows[1].bytes_per_dp,
-                  r.encode_mdps, r.decode_mdps, r.errors.max_position_error / r.diagonal, r.errors.max_frame_degrees,
+                  r.encode_mdps, r.decode_mdps, r.decode_threads_mdps, r.errors.max_position_error / r.diagonal, r.errors.max_frame_degrees,
                   r.errors.max_curvature_relative, r.errors.colour_mismatches == 0 ? "exact" : "WRONG");
     }
     std::fflush(stdout);
