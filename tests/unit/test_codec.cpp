@@ -167,19 +167,21 @@ TEST(Dpq, EveryOrderDecodesWithinBounds) {
   }
 }
 
-// Payload format 3 (written by an earlier build, read by this one with its
-// own frame rounding): a committed teapot grid-30 chunk, a fuzz seed (codec
+// Payload format 2 (written by earlier builds, read by this one with its own
+// frame rounding), and format 3 as written: committed teapot grid-30 chunks,
+// fuzz seeds (codec
 // byte, u16 count, payload; header as tests/fuzz/fuzz_chunk_decoder.cpp
 // sets it), decodes within the bounds of the DPs it was encoded from, and
-// the same payload relabelled format 2 does not decode to the same DPs.
-TEST(Dpq, ReadsPayloadFormat3) {
-  std::FILE* f = std::fopen(DP_TEST_FUZZ_CHUNK_DIR "/dpq_format3_teapot_30", "rb");
+// the same payload relabelled with the other format does not decode to the same DPs.
+void expect_committed_chunk_decodes(const char* name, std::uint8_t format, std::uint8_t other_format) {
+  SCOPED_TRACE(name);
+  std::FILE* f = std::fopen((std::string(DP_TEST_FUZZ_CHUNK_DIR "/") + name).c_str(), "rb");
   ASSERT_NE(f, nullptr);
   std::vector<std::uint8_t> seed(1 << 16);
   seed.resize(std::fread(seed.data(), 1, seed.size(), f));
   std::fclose(f);
   ASSERT_GT(seed.size(), 3u);
-  ASSERT_EQ(seed[3], k_dpq_format_newton);
+  ASSERT_EQ(seed[3], format);
   SamplingParams sp;
   sp.grid = 30;
   const SampledModel s = sample_model(builtin_model("teapot").value(), sp).value();
@@ -198,13 +200,18 @@ TEST(Dpq, ReadsPayloadFormat3) {
   EXPECT_LE(st.max_position_error, dpq_max_position_error(h.dpq) * 1.001);
   EXPECT_LE(st.max_frame_degrees, dpq_max_frame_error_degrees(h.dpq));
   EXPECT_LE(st.max_curvature_relative, k_dpq_max_curvature_relative_error);
-  std::vector<std::uint8_t> as_format2(payload.begin(), payload.end());
-  as_format2[0] = k_dpq_format;
+  std::vector<std::uint8_t> relabelled(payload.begin(), payload.end());
+  relabelled[0] = other_format;
   std::vector<DifferentialPoint> other(truth.size());
-  if (decode_chunk_payload(h, as_format2, other).ok()) {
+  if (decode_chunk_payload(h, relabelled, other).ok()) {
     EXPECT_NE(std::memcmp(out.data(), other.data(), out.size() * sizeof(DifferentialPoint)), 0)
         << "formats 2 and 3 round frames alike";
   }
+}
+
+TEST(Dpq, ReadsPayloadFormats2And3) {
+  expect_committed_chunk_decodes("dpq_format2_teapot_30", k_dpq_format_exact, k_dpq_format);
+  expect_committed_chunk_decodes("dpq_format3_teapot_30", k_dpq_format, k_dpq_format_exact);
 }
 
 TEST(Dpq, HalfWidthsRecomputedAndColoursFromPalette) {
@@ -266,7 +273,7 @@ TEST(Baselines, DracoAndMeshoptMeetTheSameBounds) {
 // How many one-bit flips of the 6 x 6 chunk each decoder takes (the payload
 // formats detect the rest; the store's chunk checksum catches them all).
 // Measured, of every flip: dpq 49 of 281 (48 while format 3 was the only one read: the flip
-// of the format byte's low bit now reads the payload as format 3), meshopt 397 of 504, draco 1183 of
+// of the format byte's low bit reads the payload as format 2), meshopt 397 of 504, draco 1183 of
 // 1314, raw 2232 of 2232 (raw has no redundancy). Asserted: the finite-DP check
 // ran on decoded flips (at least 40 each), and no decoder takes more flips than
 // measured (one that stopped detecting damage fails).

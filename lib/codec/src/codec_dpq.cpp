@@ -201,18 +201,20 @@ Prediction predict(const Decoded& d, std::size_t i) {
 
 double predicted_height(const Prediction& p, double x, double y) { return 0.5 * (p.k_u * x * x + p.k_v * y * y); }
 
-// How predicted and decoded frames are rounded: payload format 2 (written)
-// normalises with a square root and rotates with rotate_between; format 3
-// (read only) wrote the tilt out for an orthonormal frame and replaced the
-// normalisations by a Newton step. Both are exact up to rounding, but encoder
-// and decoder must round alike, so a reader follows the payload's format.
+// How predicted and decoded frames are rounded: payload format 3 (written)
+// writes the tilt out for an orthonormal frame and renormalises by a Newton
+// step; format 2 (read) normalised with a square root and rotated with
+// rotate_between. Both are exact up to rounding, but encoder and decoder must
+// round alike, so a reader follows the payload's format.
 enum class FrameRounding { exact, newton };
+constexpr FrameRounding k_written_rounding = FrameRounding::newton; // k_dpq_format's
 
 // The frame predicted at tangent offset (x, y) from frame f with principal
 // curvatures k_u, k_v: f rotated with the normal its shape operator predicts
 // there, n' = (n - a u - b v) / s with a = k_u x, b = k_v y, s = sqrt(1 + a^2 + b^2).
-// Format 3 wrote the minimal rotation n -> n' (about w = (b u - a v) / s) out
-// for an orthonormal f: one square root and one division.
+// Format 3 writes the minimal rotation n -> n' (about w = (b u - a v) / s) out
+// for an orthonormal f: one square root and one division (format 2's
+// rotate_between costs a division per axis and a normalisation).
 Frame tilted_frame(const Frame& f, double k_u, double k_v, double x, double y, FrameRounding rounding) {
   const double a = k_u * x, b = k_v * y;
   if (rounding == FrameRounding::exact) {
@@ -279,8 +281,8 @@ Frame renormalized(const dvec3& u, const dvec3& n) {
 // Rebuilds the frame from the prediction and a rotation code. False when the
 // code is not a valid unit quaternion. The three coded components hold at
 // most 0.75 + 4 step < 1, so the rebuilt quaternion is a unit one up to
-// rounding; format 2 normalises it and the frame exactly, format 3 did not
-// normalise it and took one Newton step on the frame.
+// rounding; format 3 uses it as it is and takes one Newton step on the
+// frame, format 2 normalised both.
 bool apply_rotation(const Frame& pred, const RotationCode& code, double step, FrameRounding rounding, Frame& out) {
   if (code.index < 0 || code.index > 3) return false;
   std::array<double, 4> q{};
@@ -415,7 +417,7 @@ struct Quantizer {
   void frame(const DifferentialPoint& t, const Prediction& p, std::size_t i, double x, double y,
              DifferentialPoint& out) const {
     const Frame truth = frame_of(t);
-    const Frame straight = i == 0 ? first_frame(t.normal, t.dir_u) : tilted_frame(p.frame, p.k_u, p.k_v, x, y, FrameRounding::exact);
+    const Frame straight = i == 0 ? first_frame(t.normal, t.dir_u) : tilted_frame(p.frame, p.k_u, p.k_v, x, y, k_written_rounding);
     const std::int32_t turns = closest_turn(straight, truth); // leaves the smallest rotation
     const Frame pf = quarter_turns(straight, turns);
     res.s[s_rot_turn][i] = turns;
@@ -423,7 +425,7 @@ struct Quantizer {
     double step = params.frame_step;
     const RotationCode code = rotation_within_bound(t, pf, truth, fine, step);
     Frame f;
-    apply_rotation(pf, code, step, FrameRounding::exact, f);
+    apply_rotation(pf, code, step, k_written_rounding, f);
     res.s[s_rot_fine][i] = fine;
     res.s[s_rot_index][i] = code.index;
     res.s[s_rot_a][i] = code.c[0], res.s[s_rot_b][i] = code.c[1], res.s[s_rot_c][i] = code.c[2];
@@ -439,7 +441,7 @@ struct Quantizer {
                                      std::int32_t& fine, double& step) const {
     const auto angle_of = [&](const RotationCode& c, double st) {
       Frame g;
-      if (!apply_rotation(pf, c, st, FrameRounding::exact, g)) return std::numeric_limits<double>::infinity();
+      if (!apply_rotation(pf, c, st, k_written_rounding, g)) return std::numeric_limits<double>::infinity();
       DifferentialPoint probe = t;
       store_frame(g, probe);
       return frame_angle_radians(probe, t);
@@ -725,7 +727,7 @@ namespace {
 
 // A payload's fixed header, palette and residual bytes, validated.
 struct DpqPayload {
-  FrameRounding rounding = FrameRounding::exact; // format 2 exact, format 3 newton
+  FrameRounding rounding = k_written_rounding; // format 3 newton, format 2 exact
   std::uint8_t predictor = 0;
   std::uint32_t count = 0, stride = 0;
   glm::vec3 origin{0.0f}, first_normal{0.0f}, first_u{0.0f};
@@ -758,11 +760,11 @@ Status read_dpq_payload(std::span<const std::uint8_t> payload, std::size_t expec
     return make_error(ErrorCode::truncated, "dpq payload of " + std::to_string(payload.size()) +
                                                 " bytes is shorter than its " + std::to_string(k_fixed_header_bytes) +
                                                 "-byte header");
-  if (format != k_dpq_format && format != k_dpq_format_newton)
+  if (format != k_dpq_format && format != k_dpq_format_exact)
     return make_error(ErrorCode::unsupported_version, "dpq payload format " + std::to_string(format) +
                                                           ", this build reads " + std::to_string(k_dpq_format) +
-                                                          " and " + std::to_string(k_dpq_format_newton));
-  h.rounding = format == k_dpq_format ? FrameRounding::exact : FrameRounding::newton;
+                                                          " and " + std::to_string(k_dpq_format_exact));
+  h.rounding = format == k_dpq_format ? k_written_rounding : FrameRounding::exact;
   if (order > std::uint8_t(DpqOrder::chain) || entropy != 0 || (h.predictor & ~k_predictor_mask) != 0)
     return make_error(ErrorCode::corrupt, "dpq payload header has unknown order / entropy / predictor values");
   if (h.count != expected_count)

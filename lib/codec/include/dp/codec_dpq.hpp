@@ -25,9 +25,9 @@
 //    largest component, the other three quantized with step frame_step, or
 //    frame_step / 4 for the rare DP whose coarse code misses the bound: a
 //    per-DP flag).
-//    Decoded frames are re-orthonormalised exactly (format 2; format 3 took
-//    one Newton step and wrote the tilt out for an orthonormal frame: no
-//    faster, measured, so it is read but no longer written).
+//    Decoded frames are re-orthonormalised by one Newton step (no square
+//    root), the tilt is written out for an orthonormal frame (one square root
+//    and one division per DP); format 2 normalised exactly (read).
 //  - curvatures: a signed code, linear below curvature_floor (step
 //    floor / 64) and logarithmic above it (ratio 65/64), predicted by a's
 //    code or, per chunk, by the same 8-neighbour predictor on the codes.
@@ -44,11 +44,12 @@
 //  - curvature: |k' - k| <= max(|k|, curvature_floor) / 128
 //  - colours: exact
 //
-// Payload, little-endian (format 2, written; format 3 has the same layout and
-// rounds its predicted frames differently, without normalisations: read, the
-// decoder rounds as the payload's format says; format 1 had no predictor and
-// stride and used one context model per stream: refused as unsupported_version):
-//   u8 format = 2 (or 3), u8 order (informational), u8 entropy = 0, u8 predictor
+// Payload, little-endian (format 3, written; format 2 has the same layout and
+// rounds its predicted frames with normalisations and minimal rotations of a
+// square root or division each: read, the decoder rounds as the payload's
+// format says; format 1 had no predictor and stride and used one context
+// model per stream: refused as unsupported_version):
+//   u8 format = 3 (or 2), u8 order (informational), u8 entropy = 0, u8 predictor
 //   (step and curvature predictor bits, 0 without a stride)
 //   u32 dp_count, u32 row stride (0: none, else 2 <= stride < dp_count)
 //   f32 position[3], normal[3], dir_u[3] of the first DP (exact)
@@ -68,9 +69,9 @@
 
 namespace dp {
 
-// The payload format written (2) and the other one read (3).
-inline constexpr std::uint8_t k_dpq_format = 2;
-inline constexpr std::uint8_t k_dpq_format_newton = 3;
+// The payload format written (3) and the older one still read (2).
+inline constexpr std::uint8_t k_dpq_format = 3;
+inline constexpr std::uint8_t k_dpq_format_exact = 2;
 
 
 enum class DpqOrder : std::uint8_t { input = 0, morton = 1, chain = 2, best = 255 };
