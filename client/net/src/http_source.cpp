@@ -8,6 +8,7 @@
 #include <dp/net/http_response.hpp>
 #include <dp/net/http_source.hpp>
 #include <dp/net/range_plan.hpp>
+#include <dp/parallel.hpp>
 
 #include <curl/curl.h>
 
@@ -217,26 +218,58 @@ struct HttpSource::Impl {
     return true;
   }
 
-  // Every node of the run whose payload is complete: verified, decoded, queued.
+  // Every node of the run whose payload is complete: verified and decoded
+  // together on up to one thread per core (each node into its own slot; the
+  // index is only read), then settled and queued in node order on this thread.
   void consume_nodes(Transfer& t) {
-    while (t.next_node < t.nodes.end) {
-      const ChunkInfo& c = index.chunks[t.next_node];
-      if (t.body.size() < c.payload_bytes) return;
-      deliver(t.next_node, std::span<const std::uint8_t>(t.body.data(), c.payload_bytes));
-      t.body.erase(t.body.begin(), t.body.begin() + std::ptrdiff_t(c.payload_bytes));
-      t.consumed += c.payload_bytes;
-      ++t.next_node;
+    std::vector<std::uint32_t> ready;
+    std::vector<std::size_t> offset;
+    std::size_t bytes = 0;
+    for (std::uint32_t i = t.next_node; i < t.nodes.end; ++i) {
+      const std::uint64_t size = index.chunks[i].payload_bytes;
+      if (t.body.size() - bytes < size) break;
+      ready.push_back(i), offset.push_back(bytes), bytes += std::size_t(size);
     }
+    if (ready.empty()) return;
+    const auto payload_of = [&](std::size_t k) {
+      return std::span<const std::uint8_t>(t.body.data() + offset[k], index.chunks[ready[k]].payload_bytes);
+    };
+    decode_and_settle(ready, payload_of);
+    t.body.erase(t.body.begin(), t.body.begin() + std::ptrdiff_t(bytes));
+    t.consumed += bytes;
+    t.next_node = ready.back() + 1;
   }
 
-  void deliver(std::uint32_t i, std::span<const std::uint8_t> payload) {
-    const ChunkInfo& c = index.chunks[i];
+  // Nodes ids[k] with payloads payload_of(k): verified and decoded on up to
+  // one thread per core, each into its own slot, then settled in order here.
+  template <class PayloadOf>
+  void decode_and_settle(const std::vector<std::uint32_t>& ids, const PayloadOf& payload_of) {
+    std::vector<Checked> checked(ids.size());
+    parallel_for(ids.size(), default_thread_count(),
+                 [&](std::size_t k) { checked[k] = verify_and_decode(ids[k], payload_of(k)); });
+    for (std::size_t k = 0; k < ids.size(); ++k) settle(ids[k], payload_of(k), std::move(checked[k]));
+  }
+
+  // A node's payload checked against its checksum and decoded: the chunk, or what is wrong with it.
+  struct Checked {
+    ReceivedChunk received;
     std::string damage;
-    ReceivedChunk received{i, std::uint8_t(c.level), c, {}, {}, 0};
+  };
+
+  Checked verify_and_decode(std::uint32_t i, std::span<const std::uint8_t> payload) const {
+    const ChunkInfo& c = index.chunks[i];
+    Checked out{ReceivedChunk{i, std::uint8_t(c.level), c, {}, {}, 0}, {}};
     if (checksum64(payload) != c.checksum)
-      damage = "payload checksum mismatch (damaged on the server or by a cache)";
-    else if (Status s = decode_chunk_payload(index.header, c, payload, received.dps); !s)
-      damage = s.error().describe();
+      out.damage = "payload checksum mismatch (damaged on the server or by a cache)";
+    else if (Status s = decode_chunk_payload(index.header, c, payload, out.received.dps); !s)
+      out.damage = s.error().describe();
+    return out;
+  }
+
+  void settle(std::uint32_t i, std::span<const std::uint8_t> payload, Checked checked) {
+    const ChunkInfo& c = index.chunks[i];
+    const std::string& damage = checked.damage;
+    ReceivedChunk& received = checked.received;
     const std::string where = "node " + std::to_string(i) + " (level " + std::to_string(c.level) + ", bytes " +
                               std::to_string(c.payload_offset) + "-" + std::to_string(c.payload_offset + c.payload_bytes - 1) + ")";
     ++settled;
@@ -346,8 +379,13 @@ struct HttpSource::Impl {
     }
     if (n == 0) return finish_complete();
     // The first range went past the table: the payloads it holds whole are not asked for again.
+    std::vector<std::uint32_t> whole;
     for (std::uint32_t i = 0; i < n && index.chunks[i].payload_offset + index.chunks[i].payload_bytes <= index_bytes.size(); ++i)
-      deliver(i, std::span<const std::uint8_t>(index_bytes).subspan(index.chunks[i].payload_offset, index.chunks[i].payload_bytes));
+      whole.push_back(i);
+    decode_and_settle(whole, [&](std::size_t k) {
+      const ChunkInfo& c = index.chunks[whole[k]];
+      return std::span<const std::uint8_t>(index_bytes).subspan(c.payload_offset, c.payload_bytes);
+    });
   }
 
   void lost(const std::string& why) {
