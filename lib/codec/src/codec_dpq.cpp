@@ -588,58 +588,54 @@ std::vector<Candidate> candidates_for(std::span<const DifferentialPoint> dps, Dp
 // The most DPs estimated_bits looks at per candidate.
 constexpr std::size_t k_estimate_samples = 2048;
 
-// The empirical entropy, in bits, of the residuals of one stream: values up
-// to +-k_exact each a symbol, larger ones a symbol per sign and bit length
-// plus their bits below the leading one. An adaptive coder spends about this
-// (a fixed code like Elias gamma would charge a zero 1 bit where the coder
-// spends a fraction of one, and misjudge dense chunks that are mostly zeros).
-class ResidualEntropy {
-public:
-  void add(double r) {
-    const double m = std::min(std::fabs(r), double(k_max_residual));
-    const std::uint32_t a = std::uint32_t(m);
-    const int sign = r < 0 ? 1 : 0;
-    if (a <= k_exact) ++count_[sign * (k_exact + 1) + a];
-    else ++count_[2 * (k_exact + 1) + sign * 32 + std::bit_width(a)], extra_ += std::bit_width(a) - 1;
-    ++total_;
-  }
-  double bits() const {
-    double h = double(extra_);
-    for (std::uint32_t c : count_)
-      if (c != 0) h -= double(c) * std::log2(double(c) / double(total_));
-    return h;
-  }
+// About the bits the range coder spends on one residual: its Elias-gamma
+// length. (The empirical entropy of each stream, tried instead, chose worse
+// on the irregular sets: teapot grid 70 with 16.4% kept, +3.5% against every
+// candidate encoded, against +1.2% with these lengths.)
+std::uint64_t gamma_bits(double r) {
+  const double m = std::min(std::fabs(r), double(k_max_residual));
+  return m == 0.0 ? 1 : 2 * std::uint64_t(std::bit_width(std::uint32_t(m))) + 1;
+}
 
-private:
-  static constexpr std::uint32_t k_exact = 15;
-  std::array<std::uint32_t, 2 * (k_exact + 1) + 64> count_{};
-  std::uint64_t extra_ = 0, total_ = 0;
-};
+// Decoded positions are off the true ones by up to half a position step per
+// axis, and that noise is what separates the grid predictors (the wide one
+// weighs it least: on a smooth dense grid the true positions give it and the
+// central difference the same residuals, and it codes 12 to 17% smaller).
+// The estimate's positions are shaken by as much, from a fixed hash, so the
+// choice (and the store) stays deterministic.
+void shake_positions(std::span<DifferentialPoint> dps, double position_step) {
+  const float half_step = float(0.5 * position_step);
+  for (std::size_t i = 0; i < dps.size(); ++i) {
+    std::uint64_t z = (std::uint64_t(i) + 1) * 0x9E3779B97F4A7C15ull;
+    for (int k = 0; k < 3; ++k) {
+      z ^= z >> 31, z *= 0xBF58476D1CE4E5B9ull, z ^= z >> 29;
+      dps[i].position[k] += half_step * (float(z >> 40) * 0x1.0p-23f - 1.0f);
+    }
+  }
+}
 
-// A size, in bits, of a candidate's position and curvature residuals, from at
-// most k_estimate_samples DPs spread evenly over the chunk, scaled to the
-// whole chunk. The true DPs stand in for the decoded ones, so every sampled
-// DP is predicted alone, with no chain through the others. Frames are left
-// out: every candidate predicts them from the predecessor the same way.
+// A rough size, in bits, of a candidate's position and curvature residuals,
+// from at most k_estimate_samples DPs spread evenly over the chunk. The true
+// DPs stand in for the decoded ones, so every sampled DP is predicted alone,
+// with no chain through the others. Frames are left out: every candidate
+// predicts them from the predecessor the same way.
 // `ordered`, `ou`, `ov`: the chunk's DPs and curvature codes in c's order.
-double estimated_bits(const Candidate& c, const DpqParams& params, std::span<const DifferentialPoint> ordered,
-                      std::span<const std::int32_t> ou, std::span<const std::int32_t> ov) {
+std::uint64_t estimated_bits(const Candidate& c, const DpqParams& params, std::span<const DifferentialPoint> ordered,
+                             std::span<const std::int32_t> ou, std::span<const std::int32_t> ov) {
   const std::size_t n = ordered.size();
   if (n == 0) return 0;
   const Decoded d{ordered, ou, ov, c.stride, c.predictor, to_d(ordered[0].position)};
   const std::size_t step = std::max<std::size_t>(1, n / k_estimate_samples);
-  std::array<ResidualEntropy, 5> streams; // position x, y, z, curvature codes u, v
+  std::uint64_t bits = 0;
   for (std::size_t i = 1; i < n; i += step) {
     const Prediction p = predict(d, i);
     std::array<double, 3> r;
     double x, y, zp;
     position_residual(to_d(ordered[i].position) - p.origin, p, params.position_step, r, x, y, zp);
-    for (int k = 0; k < 3; ++k) streams[k].add(r[k]);
-    streams[3].add(double(ou[i] - p.cu)), streams[4].add(double(ov[i] - p.cv));
+    bits += gamma_bits(r[0]) + gamma_bits(r[1]) + gamma_bits(r[2]);
+    bits += gamma_bits(double(ou[i] - p.cu)) + gamma_bits(double(ov[i] - p.cv));
   }
-  double bits = 0.0;
-  for (const ResidualEntropy& e : streams) bits += e.bits();
-  return bits * double(step);
+  return bits;
 }
 
 // The payload of candidate c from its residuals.
@@ -692,7 +688,7 @@ Status encode_dpq(std::span<const DifferentialPoint> dps, const DpqParams& param
   const std::vector<Candidate> candidates = candidates_for(dps, options.order);
   std::size_t chosen = 0;
   if (!options.exhaustive && candidates.size() > 1) {
-    double fewest = std::numeric_limits<double>::infinity();
+    std::uint64_t fewest = std::numeric_limits<std::uint64_t>::max();
     std::vector<DifferentialPoint> ordered;
     std::vector<std::int32_t> ou, ov;
     for (std::size_t k = 0; k < candidates.size(); ++k) {
@@ -701,8 +697,9 @@ Status encode_dpq(std::span<const DifferentialPoint> dps, const DpqParams& param
         ordered.resize(dps.size()), ou.resize(dps.size()), ov.resize(dps.size());
         for (std::size_t i = 0; i < dps.size(); ++i)
           ordered[i] = dps[order[i]], ou[i] = codes.u[order[i]], ov[i] = codes.v[order[i]];
+        shake_positions(ordered, params.position_step);
       }
-      const double bits = estimated_bits(candidates[k], params, ordered, ou, ov);
+      const std::uint64_t bits = estimated_bits(candidates[k], params, ordered, ou, ov);
       if (bits < fewest) fewest = bits, chosen = k;
     }
   }
