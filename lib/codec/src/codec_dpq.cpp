@@ -201,14 +201,26 @@ Prediction predict(const Decoded& d, std::size_t i) {
 
 double predicted_height(const Prediction& p, double x, double y) { return 0.5 * (p.k_u * x * x + p.k_v * y * y); }
 
+// How predicted and decoded frames are rounded: payload format 3 (written)
+// writes the tilt out for an orthonormal frame and renormalises by a Newton
+// step; format 2 (read) normalised with a square root and rotated with
+// rotate_between. Both are exact up to rounding, but encoder and decoder must
+// round alike, so a reader follows the payload's format.
+enum class FrameRounding { exact, newton };
+constexpr FrameRounding k_written_rounding = FrameRounding::newton; // k_dpq_format's
+
 // The frame predicted at tangent offset (x, y) from frame f with principal
 // curvatures k_u, k_v: f rotated with the normal its shape operator predicts
 // there, n' = (n - a u - b v) / s with a = k_u x, b = k_v y, s = sqrt(1 + a^2 + b^2).
-// The minimal rotation n -> n' (about w = (b u - a v) / s), written out for an
-// orthonormal f: one square root and one division (the general
+// Format 3 writes the minimal rotation n -> n' (about w = (b u - a v) / s) out
+// for an orthonormal f: one square root and one division (format 2's
 // rotate_between costs a division per axis and a normalisation).
-Frame tilted_frame(const Frame& f, double k_u, double k_v, double x, double y) {
+Frame tilted_frame(const Frame& f, double k_u, double k_v, double x, double y, FrameRounding rounding) {
   const double a = k_u * x, b = k_v * y;
+  if (rounding == FrameRounding::exact) {
+    const dvec3 n = normalized(f.n - (f.u * a + f.v * b));
+    return {rotate_between(f.n, n, f.u), rotate_between(f.n, n, f.v), n};
+  }
   const double s = std::sqrt(1.0 + a * a + b * b);
   const double g = 1.0 / (s * (s + 1.0)); // 1 / (s^2 (1 + 1/s))
   const double inv = g * (s + 1.0);       // 1 / s
@@ -258,8 +270,7 @@ struct RotationCode {
 };
 
 // One Newton step towards an orthonormal frame (n and u to unit length, u
-// off n, v = n x u): exact to second order in the frames' rounding, so
-// rounding never accumulates along a chain, with no square root or division.
+// off n, v = n x u): exact to second order in the frames' rounding (format 3).
 Frame renormalized(const dvec3& u, const dvec3& n) {
   const dvec3 nn = n * (1.5 - 0.5 * glm::dot(n, n));
   const dvec3 uo = u - nn * glm::dot(u, nn);
@@ -269,8 +280,10 @@ Frame renormalized(const dvec3& u, const dvec3& n) {
 
 // Rebuilds the frame from the prediction and a rotation code. False when the
 // code is not a valid unit quaternion. The three coded components hold at
-// most 0.75 + 4 step < 1, so the rebuilt quaternion is a unit one as it is.
-bool apply_rotation(const Frame& pred, const RotationCode& code, double step, Frame& out) {
+// most 0.75 + 4 step < 1, so the rebuilt quaternion is a unit one up to
+// rounding; format 3 uses it as it is and takes one Newton step on the
+// frame, format 2 normalised both.
+bool apply_rotation(const Frame& pred, const RotationCode& code, double step, FrameRounding rounding, Frame& out) {
   if (code.index < 0 || code.index > 3) return false;
   std::array<double, 4> q{};
   double sum = 0.0;
@@ -281,13 +294,16 @@ bool apply_rotation(const Frame& pred, const RotationCode& code, double step, Fr
   }
   // The largest component is at least 1/2, so the others hold at most 3/4.
   if (!(sum <= 0.75 + 4.0 * step)) return false;
-  q[code.index] = std::sqrt(1.0 - sum);
-  const double w = q[0], x = q[1], y = q[2], z = q[3];
+  const bool exact = rounding == FrameRounding::exact;
+  q[code.index] = std::sqrt(exact ? std::max(0.0, 1.0 - sum) : 1.0 - sum);
+  const double inv = exact ? 1.0 / std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]) : 1.0;
+  const double w = q[0] * inv, x = q[1] * inv, y = q[2] * inv, z = q[3] * inv;
   // Columns 0 and 2 of the rotation matrix: the new u and n in the predicted frame.
   const dvec3 col_u(1 - 2 * (y * y + z * z), 2 * (x * y + z * w), 2 * (x * z - y * w));
   const dvec3 col_n(2 * (x * z + y * w), 2 * (y * z - x * w), 1 - 2 * (x * x + y * y));
-  out = renormalized(pred.u * col_u.x + pred.v * col_u.y + pred.n * col_u.z,
-                     pred.u * col_n.x + pred.v * col_n.y + pred.n * col_n.z);
+  const dvec3 u = pred.u * col_u.x + pred.v * col_u.y + pred.n * col_u.z;
+  const dvec3 n = pred.u * col_n.x + pred.v * col_n.y + pred.n * col_n.z;
+  out = exact ? orthonormalized(u, n) : renormalized(u, n);
   return true;
 }
 
@@ -401,7 +417,7 @@ struct Quantizer {
   void frame(const DifferentialPoint& t, const Prediction& p, std::size_t i, double x, double y,
              DifferentialPoint& out) const {
     const Frame truth = frame_of(t);
-    const Frame straight = i == 0 ? first_frame(t.normal, t.dir_u) : tilted_frame(p.frame, p.k_u, p.k_v, x, y);
+    const Frame straight = i == 0 ? first_frame(t.normal, t.dir_u) : tilted_frame(p.frame, p.k_u, p.k_v, x, y, k_written_rounding);
     const std::int32_t turns = closest_turn(straight, truth); // leaves the smallest rotation
     const Frame pf = quarter_turns(straight, turns);
     res.s[s_rot_turn][i] = turns;
@@ -409,7 +425,7 @@ struct Quantizer {
     double step = params.frame_step;
     const RotationCode code = rotation_within_bound(t, pf, truth, fine, step);
     Frame f;
-    apply_rotation(pf, code, step, f);
+    apply_rotation(pf, code, step, k_written_rounding, f);
     res.s[s_rot_fine][i] = fine;
     res.s[s_rot_index][i] = code.index;
     res.s[s_rot_a][i] = code.c[0], res.s[s_rot_b][i] = code.c[1], res.s[s_rot_c][i] = code.c[2];
@@ -425,7 +441,7 @@ struct Quantizer {
                                      std::int32_t& fine, double& step) const {
     const auto angle_of = [&](const RotationCode& c, double st) {
       Frame g;
-      if (!apply_rotation(pf, c, st, g)) return std::numeric_limits<double>::infinity();
+      if (!apply_rotation(pf, c, st, k_written_rounding, g)) return std::numeric_limits<double>::infinity();
       DifferentialPoint probe = t;
       store_frame(g, probe);
       return frame_angle_radians(probe, t);
@@ -546,14 +562,16 @@ struct Candidate {
   std::uint8_t predictor = 0;
 };
 
-// The candidates of an order request: with `best`, sampling, Morton and
-// chain order, and where sampling order is a grid, also its rows with each
-// grid predictor (a simplified patch can pass for a grid and still code
-// smaller as a chain).
+// The candidates of an order request: with `best`, sampling and chain
+// order, and where sampling order is a grid, also its rows with each grid
+// predictor (a simplified patch can pass for a grid and still code smaller as
+// a chain). Morton order is no candidate of `best`: encoded exhaustively, it
+// was the smallest on no chunk of any shipped model, so `best` no longer pays
+// for its sort and its estimate; it is coded when asked for.
 std::vector<Candidate> candidates_for(std::span<const DifferentialPoint> dps, DpqOrder request) {
   const std::size_t stride = request == DpqOrder::input || request == DpqOrder::best ? grid_stride(dps) : 0;
   std::vector<DpqOrder> orders{request};
-  if (request == DpqOrder::best) orders = {DpqOrder::input, DpqOrder::morton, DpqOrder::chain};
+  if (request == DpqOrder::best) orders = {DpqOrder::input, DpqOrder::chain};
   std::vector<Candidate> out;
   for (DpqOrder kind : orders) {
     const detail::PointOrder po = kind == DpqOrder::input    ? detail::PointOrder::input
@@ -570,24 +588,42 @@ std::vector<Candidate> candidates_for(std::span<const DifferentialPoint> dps, Dp
 // The most DPs estimated_bits looks at per candidate.
 constexpr std::size_t k_estimate_samples = 2048;
 
-// About the bits the range coder spends on one residual: its Elias-gamma length.
+// About the bits the range coder spends on one residual: its Elias-gamma
+// length. (The empirical entropy of each stream, tried instead, chose worse
+// on the irregular sets: teapot grid 70 with 16.4% kept, +3.5% against every
+// candidate encoded, against +1.2% with these lengths.)
 std::uint64_t gamma_bits(double r) {
   const double m = std::min(std::fabs(r), double(k_max_residual));
   return m == 0.0 ? 1 : 2 * std::uint64_t(std::bit_width(std::uint32_t(m))) + 1;
 }
 
-// A rough size of a candidate's position and curvature residuals, from at
-// most k_estimate_samples DPs spread evenly over the chunk. The true DPs
-// stand in for the decoded ones, so every sampled DP is predicted alone, with
-// no chain through the others. Frames are left out: every candidate predicts
-// them from the predecessor the same way. `ordered`, `ou`, `ov`: scratch.
-std::uint64_t estimated_bits(std::span<const DifferentialPoint> dps, const Candidate& c, const DpqParams& params,
-                             const CurvatureCodes& codes, std::vector<DifferentialPoint>& ordered,
-                             std::vector<std::int32_t>& ou, std::vector<std::int32_t>& ov) {
-  const std::size_t n = dps.size();
+// Decoded positions are off the true ones by up to half a position step per
+// axis, and that noise is what separates the grid predictors (the wide one
+// weighs it least: on a smooth dense grid the true positions give it and the
+// central difference the same residuals, and it codes 12 to 17% smaller).
+// The estimate's positions are shaken by as much, from a fixed hash, so the
+// choice (and the store) stays deterministic.
+void shake_positions(std::span<DifferentialPoint> dps, double position_step) {
+  const float half_step = float(0.5 * position_step);
+  for (std::size_t i = 0; i < dps.size(); ++i) {
+    std::uint64_t z = (std::uint64_t(i) + 1) * 0x9E3779B97F4A7C15ull;
+    for (int k = 0; k < 3; ++k) {
+      z ^= z >> 31, z *= 0xBF58476D1CE4E5B9ull, z ^= z >> 29;
+      dps[i].position[k] += half_step * (float(z >> 40) * 0x1.0p-23f - 1.0f);
+    }
+  }
+}
+
+// A rough size, in bits, of a candidate's position and curvature residuals,
+// from at most k_estimate_samples DPs spread evenly over the chunk. The true
+// DPs stand in for the decoded ones, so every sampled DP is predicted alone,
+// with no chain through the others. Frames are left out: every candidate
+// predicts them from the predecessor the same way.
+// `ordered`, `ou`, `ov`: the chunk's DPs and curvature codes in c's order.
+std::uint64_t estimated_bits(const Candidate& c, const DpqParams& params, std::span<const DifferentialPoint> ordered,
+                             std::span<const std::int32_t> ou, std::span<const std::int32_t> ov) {
+  const std::size_t n = ordered.size();
   if (n == 0) return 0;
-  ordered.resize(n), ou.resize(n), ov.resize(n);
-  for (std::size_t i = 0; i < n; ++i) ordered[i] = dps[c.order[i]], ou[i] = codes.u[c.order[i]], ov[i] = codes.v[c.order[i]];
   const Decoded d{ordered, ou, ov, c.stride, c.predictor, to_d(ordered[0].position)};
   const std::size_t step = std::max<std::size_t>(1, n / k_estimate_samples);
   std::uint64_t bits = 0;
@@ -656,7 +692,14 @@ Status encode_dpq(std::span<const DifferentialPoint> dps, const DpqParams& param
     std::vector<DifferentialPoint> ordered;
     std::vector<std::int32_t> ou, ov;
     for (std::size_t k = 0; k < candidates.size(); ++k) {
-      const std::uint64_t bits = estimated_bits(dps, candidates[k], params, codes, ordered, ou, ov);
+      if (k == 0 || candidates[k].kind != candidates[k - 1].kind) { // the sampling-order candidates share one order
+        const std::vector<std::uint32_t>& order = candidates[k].order;
+        ordered.resize(dps.size()), ou.resize(dps.size()), ov.resize(dps.size());
+        for (std::size_t i = 0; i < dps.size(); ++i)
+          ordered[i] = dps[order[i]], ou[i] = codes.u[order[i]], ov[i] = codes.v[order[i]];
+        shake_positions(ordered, params.position_step);
+      }
+      const std::uint64_t bits = estimated_bits(candidates[k], params, ordered, ou, ov);
       if (bits < fewest) fewest = bits, chosen = k;
     }
   }
@@ -681,6 +724,7 @@ namespace {
 
 // A payload's fixed header, palette and residual bytes, validated.
 struct DpqPayload {
+  FrameRounding rounding = k_written_rounding; // format 3 newton, format 2 exact
   std::uint8_t predictor = 0;
   std::uint32_t count = 0, stride = 0;
   glm::vec3 origin{0.0f}, first_normal{0.0f}, first_u{0.0f};
@@ -713,9 +757,11 @@ Status read_dpq_payload(std::span<const std::uint8_t> payload, std::size_t expec
     return make_error(ErrorCode::truncated, "dpq payload of " + std::to_string(payload.size()) +
                                                 " bytes is shorter than its " + std::to_string(k_fixed_header_bytes) +
                                                 "-byte header");
-  if (format != k_dpq_format)
+  if (format != k_dpq_format && format != k_dpq_format_exact)
     return make_error(ErrorCode::unsupported_version, "dpq payload format " + std::to_string(format) +
-                                                          ", this build reads " + std::to_string(k_dpq_format));
+                                                          ", this build reads " + std::to_string(k_dpq_format) +
+                                                          " and " + std::to_string(k_dpq_format_exact));
+  h.rounding = format == k_dpq_format ? k_written_rounding : FrameRounding::exact;
   if (order > std::uint8_t(DpqOrder::chain) || entropy != 0 || (h.predictor & ~k_predictor_mask) != 0)
     return make_error(ErrorCode::corrupt, "dpq payload header has unknown order / entropy / predictor values");
   if (h.count != expected_count)
@@ -794,9 +840,9 @@ struct Reconstructor {
     if (turns < 0 || turns > 3) return fail("invalid quarter-turn count");
     if (fine != 0 && fine != 1) return fail("invalid frame precision flag");
     Frame f;
-    const Frame straight = first ? first_frame(h.first_normal, h.first_u) : tilted_frame(p.frame, p.k_u, p.k_v, x, y);
+    const Frame straight = first ? first_frame(h.first_normal, h.first_u) : tilted_frame(p.frame, p.k_u, p.k_v, x, y, h.rounding);
     const double step = fine ? params.frame_step * k_fine_frame_step : params.frame_step;
-    if (!apply_rotation(quarter_turns(straight, turns), code, step, f)) return fail("invalid rotation code");
+    if (!apply_rotation(quarter_turns(straight, turns), code, step, h.rounding, f)) return fail("invalid rotation code");
     store_frame(f, dp);
 
     const std::int64_t cu_next = std::int64_t(p.cu) + res.s[s_k_u][i], cv_next = std::int64_t(p.cv) + res.s[s_k_v][i];
