@@ -2,7 +2,9 @@
 // and meshopt on the same DPs at the same error bounds, encode and decode
 // speed (M DPs/s, one thread) and the measured maximum errors; then dpq's
 // size per coding order. Prints Markdown. With --paper, the paper's tables
-// instead (dpbench_paper.hpp).
+// instead (dpbench_paper.hpp). With --single-level, one level of a hierarchy
+// store written as a single-level store: the multiresolution benchmark's
+// baseline (bench/multires.sh).
 #include "dpbench_paper.hpp"
 
 #include <dp/codec.hpp>
@@ -13,6 +15,7 @@
 #include <dp/warp.hpp>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 #include <glm/geometric.hpp>
 
 #include <chrono>
@@ -94,6 +97,42 @@ Row measure(const dp::SampledModel& s, dp::Codec codec, double min_seconds) {
   return row;
 }
 
+// --single-level: level `level` (-1: the finest) of the store at `in` written
+// to `out` as a single-level store (level_store_contents); one JSON line of
+// figures on stdout.
+int write_single_level(const std::string& in, const std::string& out, int level) {
+  dp::Result<dp::Store> store = dp::Store::open(in);
+  if (!store) {
+    std::fprintf(stderr, "dpbench: error: %s\n", store.error().describe().c_str());
+    return 1;
+  }
+  const dp::StoreView& view = store.value().view();
+  const std::uint32_t l = level < 0 ? view.header().level_count - 1 : std::uint32_t(level);
+  dp::Result<dp::StoreContents> contents = dp::level_store_contents(view, l);
+  if (!contents) {
+    std::fprintf(stderr, "dpbench: error: %s: %s\n", in.c_str(), contents.error().describe().c_str());
+    return 1;
+  }
+  dp::Result<std::vector<std::uint8_t>> bytes = dp::serialize_store(contents.value());
+  if (!bytes) {
+    std::fprintf(stderr, "dpbench: error: %s\n", bytes.error().describe().c_str());
+    return 1;
+  }
+  if (dp::Status s = dp::write_file_atomic(out, bytes.value()); !s) {
+    std::fprintf(stderr, "dpbench: error: %s\n", s.error().describe().c_str());
+    return 1;
+  }
+  const nlohmann::json j = {{"input", in},
+                            {"level", l},
+                            {"output", out},
+                            {"dps", contents.value().header.dp_count},
+                            {"chunks", contents.value().header.chunk_count},
+                            {"bytes", bytes.value().size()},
+                            {"input_bytes", store.value().file_bytes()}};
+  std::printf("%s\n", j.dump().c_str());
+  return 0;
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
@@ -113,7 +152,22 @@ int main(int argc, char** argv) {
   app.add_option("--frames", paper_options.frames, "with --paper: frames per timed render, their median reported "
                                                    "(default 5, with --quick 3)")
       ->needs(paper_flag)->check(CLI::Range(1, 1000));
+  std::string single_in, single_out;
+  int single_level = -1;
+  CLI::Option* single_flag =
+      app.add_option("--single-level", single_in, "STORE: write one level of the hierarchy STORE as a single-level store "
+                                                  "(one chunk per patch, as dpbuild --levels 1) to --output");
+  app.add_option("-o,--output", single_out, "with --single-level: the store to write")->needs(single_flag);
+  app.add_option("--level", single_level, "with --single-level: the level (default -1: the finest)")
+      ->needs(single_flag)->check(CLI::Range(-1, 31));
   CLI11_PARSE(app, argc, argv);
+  if (single_flag->count() > 0) {
+    if (single_out.empty()) {
+      std::fprintf(stderr, "dpbench: error: --single-level needs --output\n");
+      return 1;
+    }
+    return write_single_level(single_in, single_out, single_level);
+  }
   if (paper) {
     paper_options.quick = quick;
     paper_options.command_line = argv[0];

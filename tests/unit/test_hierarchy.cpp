@@ -7,12 +7,14 @@
 #include "../lib/error_code.hpp"
 #include <dp/bytes.hpp>
 #include <dp/codec.hpp>
+#include <dp/compare.hpp>
 #include <dp/coverage.hpp>
 #include <dp/hierarchy.hpp>
 #include <dp/model_builder.hpp>
 #include <dp/model_io.hpp>
 #include <dp/store_builder.hpp>
 
+#include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -249,6 +251,45 @@ TEST(Hierarchy, PatchFreeDpSetBuildsValidHierarchy) {
   EXPECT_EQ(view.value().header().level_count, h.value().levels.size());
   for (const ChunkInfo& c : view.value().chunks()) EXPECT_EQ(c.patch_id, 0u);
   EXPECT_EQ(test::error_code(build_dp_set_hierarchy({}, 0.1, 1.0, {}, params)), ErrorCode::invalid_argument);
+}
+
+// The benchmark's baseline: the finest level as a single-level store holds
+// the same DPs, one chunk per patch, within the codec's bound of the source.
+TEST(Hierarchy, FinestLevelAsSingleLevelStore) {
+  const BuiltHierarchy b = build("teapot", 24, 256);
+  const StoreView view = StoreView::parse(b.bytes, "teapot").value();
+  const std::uint32_t finest = view.header().level_count - 1;
+  Result<StoreContents> single = level_store_contents(view, finest);
+  ASSERT_TRUE(single.ok()) << single.error().describe();
+  const std::vector<std::uint8_t> bytes = serialize_store(single.value()).value();
+  Result<StoreView> out = StoreView::parse(bytes, "single");
+  ASSERT_TRUE(out.ok()) << out.error().describe();
+  const StoreHeader& h = out.value().header();
+  EXPECT_EQ(h.level_count, 1u);
+  EXPECT_EQ(h.chunk_count, view.header().patch_count);
+  const std::vector<std::uint32_t> nodes = level_nodes(view, finest);
+  std::uint64_t dps = 0;
+  for (std::uint32_t i : nodes) dps += view.chunks()[i].dp_count;
+  EXPECT_EQ(h.dp_count, dps);
+  EXPECT_EQ(h.epsilon, view.chunks()[nodes.front()].epsilon);
+  EXPECT_EQ(h.delta, view.chunks()[nodes.front()].delta);
+  EXPECT_TRUE(check_hierarchy(out.value().chunks(), 1).ok());
+  // Chunk p holds exactly patch p's finest nodes, each DP within the dpq bounds of its source.
+  const double diagonal = glm::length(view.header().bounds_max - view.header().bounds_min);
+  for (std::uint32_t p = 0; p < h.chunk_count; ++p) {
+    std::vector<std::uint32_t> of_patch;
+    for (std::uint32_t i : nodes)
+      if (view.chunks()[i].patch_id == p) of_patch.push_back(i);
+    const std::vector<DifferentialPoint> source = decode(view, of_patch);
+    std::vector<DifferentialPoint> written;
+    ASSERT_TRUE(decode_chunk(out.value(), p, written).ok());
+    ASSERT_EQ(written.size(), source.size()) << "patch " << p;
+    CompareStats stats;
+    compare_dps(source, written, DpqErrorBounds{}.curvature_floor_fraction / diagonal, stats);
+    EXPECT_EQ(stats.unmatched, 0u) << "patch " << p;
+    EXPECT_LE(stats.max_position_error, 2.0 * view.header().dpq.position_step) << "patch " << p;
+  }
+  EXPECT_EQ(test::error_code(level_store_contents(view, view.header().level_count)), ErrorCode::invalid_argument);
 }
 
 } // namespace

@@ -23,4 +23,15 @@ Result<StoreContents> build_store_contents(const SampledModel& sampled, const st
 Result<std::vector<std::uint8_t>> encode_chunk_dps(const StoreHeader& h, std::span<const DifferentialPoint> dps,
                                                    ChunkInfo& info);
 
+// One level of a hierarchy store (format 1.3) as a single-level store, as
+// dpbuild --levels 1 lays one out: one chunk per patch (the level's nodes
+// of patch p, in table order, are chunk p; a node carries the patch id of
+// its first patch), every chunk a root and a leaf, the header's epsilon and
+// delta those of the level. The DPs are decoded and encoded again with the
+// source header's codec and dpq parameters, so a lossy codec moves them by
+// at most its error bound again. The multiresolution benchmark streams this
+// against the hierarchy: the same DPs, without the coarser levels.
+// level < level_count, else invalid_argument; a damaged payload fails.
+Result<StoreContents> level_store_contents(const StoreView& view, std::uint32_t level);
+
 } // namespace dp
