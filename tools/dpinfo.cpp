@@ -77,9 +77,16 @@ nlohmann::json selection_figures(const dp::StoreView& view, std::uint64_t file_b
   std::vector<std::uint64_t> per_level(h.level_count, 0);
   for (std::uint32_t i : s.fetch) fetch_bytes += view.chunks()[i].payload_bytes;
   for (std::uint32_t i : s.cut) per_level[view.chunks()[i].level] += view.chunks()[i].dp_count;
+  // The camera in world coordinates (the store's positions are relative to
+  // its origin), for dpview --eye --target --up to draw this very view.
+  const glm::dvec3 eye = camera.eye + h.origin, target = camera.target + h.origin;
   return {{"view", a.view},
           {"viewport", {a.width, a.height}},
           {"eye_distance", d},
+          {"eye", {eye.x, eye.y, eye.z}},
+          {"target", {target.x, target.y, target.z}},
+          {"up", {camera.up.x, camera.up.y, camera.up.z}},
+          {"fov_y_degrees", camera.fov_y_degrees},
           {"sse_pixels", a.params.sse_pixels},
           {"cut_nodes", s.cut.size()},
           {"cut_dps", s.dps},

@@ -425,6 +425,7 @@ private:
     receiver_->send_view(v);
     view_sent_ = world;
     view_time_ = Clock::now();
+    if (!seconds_to_first_view_) seconds_to_first_view_ = std::chrono::duration<double>(view_time_ - t_connect_).count();
     starved_ = false;
   }
 
@@ -453,6 +454,9 @@ private:
   std::vector<StreamFrame> frames_;
   std::uint64_t bytes_held_ = 0;
   std::optional<double> seconds_to_first_frame_, seconds_to_whole_, seconds_to_complete_;
+  // When the first View went out: the server sends no node before it, and it
+  // goes with the first frame, after the renderer's start-up.
+  std::optional<double> seconds_to_first_view_;
   std::size_t losses_reported_ = 0, damaged_reported_ = 0;
   bool failure_reported_ = false, damage_reported_ = false, source_complete_ = false;
   // Cut mode (a hierarchy, or --memory-mb): what is selected, held and drawn.
@@ -493,6 +497,7 @@ nlohmann::json Stream::json(const Renderer& renderer) const {
                       {"seconds_to_model_info", optional_json(r.seconds_to_model_info)},
                       {"seconds_to_first_chunk", optional_json(r.seconds_to_first_chunk)},
                       {"seconds_to_all_chunks_received", optional_json(r.seconds_to_complete)},
+                      {"seconds_to_first_view", optional_json(seconds_to_first_view_)},
                       {"seconds_to_first_frame", optional_json(seconds_to_first_frame_)},
                       {"seconds_to_complete", optional_json(seconds_to_complete_)},
                       {"stream_frames", frames}};
