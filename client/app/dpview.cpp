@@ -715,8 +715,12 @@ std::string window_title(const Options& o, const Scene& scene, const Renderer& r
 
 // ---- Outputs --------------------------------------------------------------
 
-// More frames than this and --progress-dir writes no strip (it would be too wide to look at).
+// More frames than this and --progress-dir writes no strip (it would be too wide to look at),
+// nor more than a PNG's widest side holds (8 frames at 1920 pixels).
 constexpr std::size_t k_max_strip_frames = 16;
+std::size_t max_strip_frames(int width) {
+  return std::min(k_max_strip_frames, std::size_t(k_max_image_side / std::max(width, 1)));
+}
 
 // Images side by side, top-aligned, on a transparent background.
 Image side_by_side(const std::vector<Image>& images) {
@@ -749,7 +753,7 @@ struct Outputs {
     Image picture = renderer.read_color();
     check(write_png((std::filesystem::path(o.progress_dir) / name).string(), picture));
     if (windowed || strip_full) return;
-    strip_full = strip.size() == k_max_strip_frames;
+    strip_full = strip.size() == max_strip_frames(picture.width);
     if (strip_full) strip.clear();
     else strip.push_back(std::move(picture));
   }
