@@ -15,3 +15,10 @@ target_link_libraries(dp_bench_curvature PRIVATE dp_mesh benchmark::benchmark)
 # dpbuild on real scans from libcgal-demo (fetched into the build folder; skipped offline).
 add_test(NAME mesh.real_data COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/real_data.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(mesh.real_data PROPERTIES LABELS mesh TIMEOUT 600 SKIP_RETURN_CODE 77)
+# bench/multires.py --smoke: two tiny hierarchies, two views, streamed through the emulated link
+# (or dpserve --rate without a network namespace), checked for complete results and the
+# streaming invariants; no speed is asserted.
+add_test(NAME bench.multires_smoke
+         COMMAND bash -c "rm -rf \"$1\" \"$1.cache\" && python3 \"$0/bench/multires.py\" --smoke --bin \"$2\" --out \"$1\" --cache \"$1.cache\" && python3 \"$0/tests/bench/check_multires.py\" \"$1\" 2 2"
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/multires-smoke ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties(bench.multires_smoke PROPERTIES LABELS bench TIMEOUT 600)
