@@ -209,6 +209,20 @@ def stream(args, link, model, cam, work, reference):
     return s, frames
 
 
+def holes_after_whole(frames):
+    """After the first hole-free frame: how many frames had a hole inside the
+    reference silhouette, the most hole pixels of one, and the first frame
+    from which every frame is hole-free (None: the last one has a hole)."""
+    first = next((k for k, f in enumerate(frames) if f["interior_hole_pixels"] == 0 and f["dps"] > 0), None)
+    after = frames[first:] if first is not None else []
+    holed = [f for f in after if f["interior_hole_pixels"] > 0]
+    last_holed = max((k for k, f in enumerate(frames) if f["interior_hole_pixels"] > 0), default=-1)
+    stays = frames[last_holed + 1] if last_holed + 1 < len(frames) else None
+    return {"frames_holed_after_whole": len(holed),
+            "max_hole_pixels_after_whole": max((f["interior_hole_pixels"] for f in holed), default=0),
+            "hole_free_from_bytes": stays and stays["bytes"]}
+
+
 def summarise(s, frames, full_cmp, store_bytes):
     """The table's figures for one run (None where a frame never met the test)."""
     final = frames[-1]
@@ -231,6 +245,7 @@ def summarise(s, frames, full_cmp, store_bytes):
         "final_psnr_full": full_cmp["psnr_foreground"],
         "final_identical_to_full": full_cmp["psnr_foreground"] > 140,  # dpcompare's floor on mse 0
         "final_interior_hole_pixels": final["interior_hole_pixels"],
+        **holes_after_whole(frames),
         "cut_dps": s.get("cut_dps", s["model_dps"]),
         "cut_nodes": s.get("cut_nodes", s["model_chunks"]),
         "worst_error_pixels": s.get("worst_error_pixels"),
@@ -310,7 +325,7 @@ def fmt(v, spec=",", none="-"):
 
 def view_table(views):
     hdr = ("| model | view | store | bytes received | of store | first hole-free frame: bytes | s (link) | "
-           "DPs | bytes to within 1 dB | of view's bytes | final PSNR vs reference | "
+           "DPs | frames with holes after it (most pixels) | hole-free from bytes | bytes to within 1 dB | of view's bytes | final PSNR vs reference | "
            "full-detail render vs reference | final vs full-detail | cut DPs | cut bytes |")
     lines = [hdr, "|" + "---|" * (hdr.count("|") - 1)]
     for v in views:
@@ -319,7 +334,8 @@ def view_table(views):
         lines.append(
             f"| {v['model']} | {v['view']} | {v['store']} | {fmt(r['bytes_received'])} | "
             f"{100 * r['fraction_of_store']:.2f}% | {fmt(r['whole_bytes'])} | {fmt(r['whole_link_seconds'], '.2f')} | "
-            f"{fmt(r['whole_dps'])} | {fmt(r['near_bytes'])} | "
+            f"{fmt(r['whole_dps'])} | {r['frames_holed_after_whole']} ({r['max_hole_pixels_after_whole']}) | "
+            f"{fmt(r['hole_free_from_bytes'])} | {fmt(r['near_bytes'])} | "
             f"{100 * r['near_fraction']:.1f}% | {r['final_psnr_reference']:.2f} | {r['full_psnr_reference']:.2f} | "
             f"{full} | {fmt(r['cut_dps'])} | {fmt(r['cut_bytes'])} |")
     return lines
@@ -436,6 +452,25 @@ def inside(args):
     log(f"done: {args.out}/summary.md")
 
 
+def report(out):
+    """summary.md and plots again from a run's files (figures added since are derived from frames.csv)."""
+    meta = json.load(open(os.path.join(out, "run.json")))
+    frames = list(csv.DictReader(open(os.path.join(out, "frames.csv"))))
+    for f in frames:
+        for k, v in f.items():
+            if k not in ("model", "view", "store"):
+                f[k] = float(v) if "." in v or "e" in v else int(v)
+    for v in meta["views"]:
+        mine = [f for f in frames if (f["model"], f["view"], f["store"]) == (v["model"], v["view"], v["store"])]
+        v["figures"].update(holes_after_whole(mine))
+    json.dump(meta, open(os.path.join(out, "run.json"), "w"), indent=1)
+    write_csv(os.path.join(out, "views.csv"),
+              [{"model": v["model"], "view": v["view"], "store": v["store"], **v["figures"]} for v in meta["views"]])
+    for m in meta["models"]:
+        plot(out, m["model"], frames)
+    summary_md(out, meta, meta["views"])
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("stores", nargs="*", help="NAME=HIERARCHY.dps (default with --smoke: two tiny ones, built)")
@@ -449,14 +484,18 @@ def main():
     p.add_argument("--smoke", action="store_true", help="tiny stores and viewports (a few seconds a run)")
     p.add_argument("--no-namespace", action="store_true", help="dpserve --rate, no delay (also the fallback)")
     p.add_argument("--keep", action="store_true", help="keep the frames (the work folder is printed)")
+    p.add_argument("--report", action="store_true",
+                   help="rewrite summary.md and the plots of --out from its run.json and frames.csv")
     p.add_argument("--in-namespace", action="store_true", help=argparse.SUPPRESS)
     args = p.parse_args()
-    if not args.stores and not args.smoke:
+    if not args.stores and not args.smoke and not args.report:
         p.error("give NAME=HIERARCHY.dps stores, or --smoke")
     for s in args.stores:
         if "=" not in s or not os.path.isfile(s.split("=", 1)[1]):
             p.error(f"'{s}' is not NAME=EXISTING_STORE.dps")
     args.bin, args.out, args.cache = (os.path.abspath(x) for x in (args.bin, args.out, args.cache))
+    if args.report:
+        return report(args.out)
     if args.in_namespace or args.no_namespace:
         return inside(args)
     # A network namespace of our own (root, or user namespaces): the whole run happens inside it.
