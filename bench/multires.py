@@ -180,7 +180,7 @@ def compare(args, test, reference):
 
 # ---- one streamed run -----------------------------------------------------
 
-def stream(args, link, model, cam, work, reference):
+def stream(args, link, model, cam, work, reference, budget):
     """Streams `model` through the link; per frame: seconds, bytes, DPs, and
     the picture against the reference (PSNR, holes inside its silhouette)."""
     progress = os.path.join(work, "progress")
@@ -188,7 +188,9 @@ def stream(args, link, model, cam, work, reference):
     stats = os.path.join(work, "stats.json")
     run([os.path.join(args.bin, "dpview"), "--connect", f"127.0.0.1:{link.port}", "--model", model, "--headless",
          *cam, "--progress-dir", progress, "--stats", stats, "--out", os.path.join(work, "final.png"),
-         "--chunks-per-frame", str(args.chunks_per_frame), "--timeout", "900"])
+         "--timeout", "900",
+         # dpview takes a memory budget or a node count a frame, not both: a budget run draws what came.
+         *(["--memory-mb", str(args.memory_mb)] if budget else ["--chunks-per-frame", str(args.chunks_per_frame)])])
     s = json.load(open(stats))
     # Bytes a frame needed: the payloads of the nodes it was drawn from (--chunks-per-frame more a
     # frame, in the order they came) and every other byte of the session (Welcome, ModelInfo, framing), counted
@@ -250,6 +252,8 @@ def summarise(s, frames, full_cmp, store_bytes):
         "cut_nodes": s.get("cut_nodes", s["model_chunks"]),
         "worst_error_pixels": s.get("worst_error_pixels"),
         "memory_held_max_bytes": s.get("memory_held_max_bytes"),
+        "memory_budget_bytes": s.get("memory_budget_bytes"),
+        "sse_pixels": s.get("sse_pixels"),
         "seconds_to_complete": s["seconds_to_complete"],
     }
 
@@ -268,11 +272,13 @@ def bench_view(args, links, name, stores, view, work):
         run_dir = os.path.join(work, kind)
         os.makedirs(run_dir, exist_ok=True)
         log(f"{name}, {label}: streaming the {kind} store")
-        s, frames = stream(args, links[kind], name, cam, run_dir, os.path.join(work, "reference.png"))
+        s, frames = stream(args, links[kind], name, cam, run_dir, os.path.join(work, "reference.png"),
+                           kind == "hierarchy" and args.memory_mb > 0)
         full_cmp = compare(args, os.path.join(run_dir, "final.png"), os.path.join(work, "full.png"))
         rows[kind] = summarise(s, frames, full_cmp, stores[kind + "_bytes"])
         frames_out += [{"model": name, "view": label, "store": kind, **f} for f in frames]
-    rows["hierarchy"]["cut_bytes"] = sel["cut_bytes"]
+    # dpinfo selects at 1 px; under a memory budget the client chose a coarser threshold, its cut's bytes unknown here.
+    rows["hierarchy"]["cut_bytes"] = sel["cut_bytes"] if args.memory_mb == 0 else None
     rows["hierarchy"]["select_cut_dps"] = sel["cut_dps"]
     rows["single"]["cut_bytes"] = stores["single_payload_bytes"]
     full = compare(args, os.path.join(work, "full.png"), os.path.join(work, "reference.png"))
@@ -422,7 +428,7 @@ def inside(args):
         for kind in PORTS:
             links[kind] = Link(args, kind, os.path.join(serve_root, kind), work, namespace)
         for name, stores in prepared:
-            for view in SMOKE_VIEWS if args.smoke else VIEWS:
+            for view in [v for k, v in enumerate(SMOKE_VIEWS if args.smoke else VIEWS) if k in args.views]:
                 rows, fr = bench_view(args, links, name, stores, view, os.path.join(work, name, view[0].replace(" ", "_")))
                 frames += fr
                 for kind, r in rows.items():
@@ -432,7 +438,7 @@ def inside(args):
             link.close()
     command = [os.path.relpath(os.path.abspath(sys.argv[0]), REPO)] + [a for a in sys.argv[1:] if a != "--in-namespace"]
     meta = {"command": " ".join(command), "smoke": args.smoke, "models": models,
-            "chunks_per_frame": args.chunks_per_frame,
+            "chunks_per_frame": args.chunks_per_frame, "memory_mb": args.memory_mb,
             "link": (f"{args.rate_mbit} Mbit/s token bucket per direction (tc tbf, burst 32kbit, latency 400ms, "
                      f"MTU 1500) and {args.rtt_ms:g} ms round trip (delay_forwarder.py), in a network namespace"
                      if namespace else f"dpserve --rate {args.rate_mbit * 1e6 / 8:.0f} B/s, no added delay "
@@ -481,6 +487,10 @@ def main():
     p.add_argument("--rtt-ms", type=float, default=50.0)
     p.add_argument("--chunks-per-frame", type=int, default=1,
                    help="nodes added a frame (dpview --chunks-per-frame): 1 draws a frame per node")
+    p.add_argument("--memory-mb", type=float, default=0,
+                   help="the hierarchy's client holds at most this many MiB (dpview --memory-mb; 0: no budget)")
+    p.add_argument("--views", type=lambda t: [int(x) for x in t.split(",")], default=list(range(len(VIEWS))),
+                   help="indices of the views to run, e.g. 0,3 (default all)")
     p.add_argument("--smoke", action="store_true", help="tiny stores and viewports (a few seconds a run)")
     p.add_argument("--no-namespace", action="store_true", help="dpserve --rate, no delay (also the fallback)")
     p.add_argument("--keep", action="store_true", help="keep the frames (the work folder is printed)")
