@@ -425,6 +425,7 @@ private:
     receiver_->send_view(v);
     view_sent_ = world;
     view_time_ = Clock::now();
+    if (!seconds_to_first_view_) seconds_to_first_view_ = std::chrono::duration<double>(view_time_ - t_connect_).count();
     starved_ = false;
   }
 
@@ -453,6 +454,9 @@ private:
   std::vector<StreamFrame> frames_;
   std::uint64_t bytes_held_ = 0;
   std::optional<double> seconds_to_first_frame_, seconds_to_whole_, seconds_to_complete_;
+  // When the first View went out: the server sends no node before it, and it
+  // goes with the first frame, after the renderer's start-up.
+  std::optional<double> seconds_to_first_view_;
   std::size_t losses_reported_ = 0, damaged_reported_ = 0;
   bool failure_reported_ = false, damage_reported_ = false, source_complete_ = false;
   // Cut mode (a hierarchy, or --memory-mb): what is selected, held and drawn.
@@ -493,6 +497,7 @@ nlohmann::json Stream::json(const Renderer& renderer) const {
                       {"seconds_to_model_info", optional_json(r.seconds_to_model_info)},
                       {"seconds_to_first_chunk", optional_json(r.seconds_to_first_chunk)},
                       {"seconds_to_all_chunks_received", optional_json(r.seconds_to_complete)},
+                      {"seconds_to_first_view", optional_json(seconds_to_first_view_)},
                       {"seconds_to_first_frame", optional_json(seconds_to_first_frame_)},
                       {"seconds_to_complete", optional_json(seconds_to_complete_)},
                       {"stream_frames", frames}};
@@ -710,8 +715,12 @@ std::string window_title(const Options& o, const Scene& scene, const Renderer& r
 
 // ---- Outputs --------------------------------------------------------------
 
-// More frames than this and --progress-dir writes no strip (it would be too wide to look at).
+// More frames than this and --progress-dir writes no strip (it would be too wide to look at),
+// nor more than a PNG's widest side holds (8 frames at 1920 pixels).
 constexpr std::size_t k_max_strip_frames = 16;
+std::size_t max_strip_frames(int width) {
+  return std::min(k_max_strip_frames, std::size_t(k_max_image_side / std::max(width, 1)));
+}
 
 // Images side by side, top-aligned, on a transparent background.
 Image side_by_side(const std::vector<Image>& images) {
@@ -744,7 +753,7 @@ struct Outputs {
     Image picture = renderer.read_color();
     check(write_png((std::filesystem::path(o.progress_dir) / name).string(), picture));
     if (windowed || strip_full) return;
-    strip_full = strip.size() == k_max_strip_frames;
+    strip_full = strip.size() == max_strip_frames(picture.width);
     if (strip_full) strip.clear();
     else strip.push_back(std::move(picture));
   }
