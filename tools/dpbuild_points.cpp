@@ -184,6 +184,8 @@ int build_point_set_store(const PointBuildArgs& args) {
                    (unsigned long long)check->nonfinite);
   }
   if (args.json) {
+    std::size_t all_dps = 0;
+    for (std::size_t n : level_dps) all_dps += n;
     nlohmann::json j = {{"model", name},
                         {"input", args.input},
                         {"output", args.output},
@@ -199,7 +201,8 @@ int build_point_set_store(const PointBuildArgs& args) {
                         {"simplified", args.simplify},
                         {"chunks", contents.value().chunks.size()},
                         {"bytes", bytes.value().size()},
-                        {"bytes_per_dp", double(bytes.value().size()) / double(s.dps.size())},
+                        // per DP of every level, as dpinfo counts them
+                        {"bytes_per_dp", double(bytes.value().size()) / double(all_dps)},
                         {"raw_bytes", s.dps.size() * k_raw_dp_bytes},
                         {"seconds", seconds},
                         {"estimator", estimator_json(ps, e, args.estimator, seconds_estimate)}};
