@@ -6,7 +6,7 @@
 // size per coding order. Prints Markdown. With --paper, the paper's tables
 // instead (dpbench_paper.hpp). With --single-level, one level of a hierarchy
 // store written as a single-level store: the multiresolution benchmark's
-// baseline (bench/multires.sh).
+// baseline (bench/multires.py).
 #include "dpbench_paper.hpp"
 
 #include <dp/codec.hpp>

@@ -59,15 +59,6 @@ nlohmann::json estimator_json(const PointSet& ps, const CurvatureEstimate& e, co
   return j;
 }
 
-// The input's witnesses (point_set_witnesses) as plain surface samples.
-std::vector<SurfaceSample> witness_samples(const PointSet& ps, const CurvatureEstimate& e, const glm::dvec3& origin) {
-  const std::vector<CoverWitness> witnesses = point_set_witnesses(ps, e, origin);
-  std::vector<SurfaceSample> samples;
-  samples.reserve(witnesses.size());
-  for (const CoverWitness& w : witnesses) samples.push_back(w.sample);
-  return samples;
-}
-
 // The holes check of a written store, level by level (each level taken whole
 // must cover the input: hierarchy.hpp): a level's DPs decoded, the witnesses
 // none of them covers counted (count_holes_at, at the level's epsilon), and
@@ -87,7 +78,7 @@ Result<PointCheck> check_point_store(const std::string& path, const PointSet& ps
   Result<Store> store = Store::open(path);
   if (!store) return store.error();
   const StoreView& view = store.value().view();
-  const std::vector<SurfaceSample> samples = witness_samples(ps, e, view.header().origin);
+  const std::vector<SurfaceSample> samples = witness_samples(point_set_witnesses(ps, e, view.header().origin));
   PointCheck c;
   std::vector<DifferentialPoint> level, chunk;
   for (std::uint32_t l = 0; l < view.header().level_count; ++l) {
@@ -116,14 +107,10 @@ Result<StoreContents> point_store_contents(const SampledModel& s, const PointSet
     level_dps.push_back(s.dps.size());
     return build_store_contents(s, name, args.codec);
   }
-  const std::vector<SurfaceSample> surface = witness_samples(ps, e, s.origin);
+  const std::vector<SurfaceSample> surface = witness_samples(point_set_witnesses(ps, e, s.origin));
   Result<Hierarchy> h = build_dp_set_hierarchy(s.dps, s.epsilon, s.delta, s.origin, args.hierarchy_params, surface);
   if (!h) return h.error();
-  for (const HierarchyLevel& l : h.value().levels) {
-    std::size_t n = 0;
-    for (const HierarchyNode& node : l.nodes) n += node.dps.size();
-    level_dps.push_back(n);
-  }
+  for (const HierarchyLevel& l : h.value().levels) level_dps.push_back(level_dp_count(l));
   return hierarchy_store_contents(h.value(), name, args.codec);
 }
 

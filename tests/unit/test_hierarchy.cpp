@@ -292,8 +292,7 @@ TEST(Hierarchy, DpSetHierarchyCoversTheGivenSurfaceSamplesAtEveryLevel) {
   const SampledModel sampled = sample_point_set(torus.set, est, {}).value();
   const SampledModel s = simplify_point_samples(torus.set, est, sampled, {}).value();
   ASSERT_LT(s.dps.size(), torus.set.positions.size() / 2) << "simplified";
-  std::vector<SurfaceSample> surface;
-  for (const CoverWitness& w : point_set_witnesses(torus.set, est, s.origin)) surface.push_back(w.sample);
+  const std::vector<SurfaceSample> surface = witness_samples(point_set_witnesses(torus.set, est, s.origin));
   HierarchyParams params;
   params.target_node_dps = 128;
   const double diagonal = point_set_diagonal(torus.set);

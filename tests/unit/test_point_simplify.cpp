@@ -23,12 +23,6 @@ Built build(const PointSet& set) {
   return b;
 }
 
-std::vector<SurfaceSample> samples_of(const std::vector<CoverWitness>& w) {
-  std::vector<SurfaceSample> out;
-  for (const CoverWitness& x : w) out.push_back(x.sample);
-  return out;
-}
-
 void expect_simplified_covers(const Built& b, double min_reduction) {
   PointSimplifyStats stats;
   const Result<SampledModel> s = simplify_point_samples(b.set, b.est, b.sampled, {}, &stats);
@@ -39,7 +33,7 @@ void expect_simplified_covers(const Built& b, double min_reduction) {
   const double reduction = double(b.sampled.dps.size()) / double(s.value().dps.size());
   std::printf("  %zu -> %zu DPs (%.2fx), %zu witnesses\n", b.sampled.dps.size(), s.value().dps.size(), reduction, w.size());
   EXPECT_GE(reduction, min_reduction);
-  const HolesReport holes = count_holes_at(samples_of(w), s.value().dps,
+  const HolesReport holes = count_holes_at(witness_samples(w), s.value().dps,
                                            default_coverage_tolerance(point_set_diagonal(b.set), b.sampled.epsilon));
   EXPECT_EQ(holes.uncovered, 0u) << "of " << holes.samples;
   EXPECT_EQ(s.value().patch_first.front(), 0u);

@@ -87,8 +87,15 @@ OwnedSamples own_samples(std::span<const SurfaceSample> surface, std::span<const
     std::int64_t who = grid.find(y.position, [&](std::uint32_t i) { return covers(finest[i], y, tol); });
     if (who < 0) { // uncovered at the finest level already: the nearest centre owns it
       float best = 3e38f;
-      for (std::uint32_t i = 0; i < finest.size(); ++i)
-        if (const float d = glm::length(finest[i].position - y.position); d < best) best = d, who = i;
+      const auto nearer = [&](std::uint32_t i) {
+        const float d = glm::length(finest[i].position - y.position);
+        if (d < best || (d == best && std::int64_t(i) < who)) best = d, who = i; // the first of equals, as one scan
+      };
+      // One within a cell (reach) of y is among the 27 cells around it, and so is any nearer
+      // one; only past that is every centre looked at.
+      grid.near(y.position, nearer);
+      if (who < 0 || best > reach)
+        for (std::uint32_t i = 0; i < finest.size(); ++i) nearer(i);
     }
     by_owner[s] = {std::uint32_t(who), std::uint32_t(s)};
   }, [](std::size_t) {});

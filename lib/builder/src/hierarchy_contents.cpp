@@ -1,7 +1,8 @@
 // hierarchy_store_contents (hierarchy.hpp): the levels flattened into one
 // table, coarse to fine, each node one chunk encoded on its own thread.
+#include "chunk_encoding.hpp"
+
 #include <dp/hierarchy.hpp>
-#include <dp/parallel.hpp>
 #include <dp/store_builder.hpp>
 
 #include <glm/common.hpp>
@@ -10,6 +11,12 @@
 #include <algorithm>
 
 namespace dp {
+
+std::uint64_t level_dp_count(const HierarchyLevel& level) {
+  std::uint64_t n = 0;
+  for (const HierarchyNode& node : level.nodes) n += node.dps.size();
+  return n;
+}
 
 Result<StoreContents> hierarchy_store_contents(const Hierarchy& hierarchy, const std::string& model_name, Codec codec,
                                                const DpqErrorBounds& dpq_bounds, const ProgressFn& progress) {
@@ -64,29 +71,12 @@ Result<StoreContents> hierarchy_store_contents(const Hierarchy& hierarchy, const
       h.dp_count += n.dps.size();
     }
   if (codec == Codec::dpq) h.dpq = dpq_params_for(std::max(glm::length(h.bounds_max - h.bounds_min), 1e-30), dpq_bounds);
-  std::vector<std::vector<std::uint8_t>> payloads(infos.size());
-  std::vector<Status> status(infos.size());
-  parallel_for(
-      infos.size(), default_thread_count(),
-      [&](std::size_t i) {
-        Result<std::vector<std::uint8_t>> r = encode_chunk_dps(h, nodes[i]->dps, infos[i]);
-        if (r) payloads[i] = std::move(r).value();
-        else status[i] = make_error(r.error().code, "node " + std::to_string(i) + ": " + r.error().message);
-      },
-      [&](std::size_t handed_out) { report(progress, double(handed_out) / double(infos.size())); });
-  // The decoded bounds replace the sampled ones.
-  bool first = true;
-  for (std::size_t i = 0; i < infos.size(); ++i) {
-    if (!status[i]) return status[i].error();
-    if (infos[i].dp_count == 0) continue;
-    h.bounds_min = first ? glm::dvec3(infos[i].bounds_min) : glm::min(h.bounds_min, glm::dvec3(infos[i].bounds_min));
-    h.bounds_max = first ? glm::dvec3(infos[i].bounds_max) : glm::max(h.bounds_max, glm::dvec3(infos[i].bounds_max));
-    first = false;
-  }
-  h.chunk_count = std::uint32_t(infos.size());
-  if (Status s = check_hierarchy(infos, h.level_count); !s) return s.error();
   contents.chunks = std::move(infos);
-  contents.payloads = std::move(payloads);
+  const auto node_dps = [&](std::size_t i) { return std::span<const DifferentialPoint>(nodes[i]->dps); };
+  if (Status s = builder_detail::encode_chunks(h, contents, node_dps, "node", progress); !s) return s.error();
+  builder_detail::set_decoded_bounds(h, contents.chunks); // the decoded bounds replace the sampled ones
+  h.chunk_count = std::uint32_t(contents.chunks.size());
+  if (Status s = check_hierarchy(contents.chunks, h.level_count); !s) return s.error();
   return contents;
 }
 

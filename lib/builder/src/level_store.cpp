@@ -1,9 +1,8 @@
 // One level of a hierarchy written as a single-level store (store_builder.hpp).
-#include <dp/codec.hpp>
-#include <dp/parallel.hpp>
-#include <dp/store_builder.hpp>
+#include "chunk_encoding.hpp"
 
-#include <glm/common.hpp>
+#include <dp/codec.hpp>
+#include <dp/store_builder.hpp>
 
 #include <string>
 
@@ -47,29 +46,13 @@ Result<StoreContents> level_store_contents(const StoreView& view, std::uint32_t 
     h.delta = view.chunks()[r.first].delta;
   }
   const std::size_t chunks = dps.size();
-  std::vector<ChunkInfo> infos(chunks);
-  std::vector<std::vector<std::uint8_t>> payloads(chunks);
-  std::vector<Status> status(chunks);
-  // Each patch on its own thread into its own slot: the file is the one-thread file.
-  parallel_for(chunks, default_thread_count(), [&](std::size_t p) {
-    infos[p].chunk_id = infos[p].patch_id = std::uint32_t(p);
-    Result<std::vector<std::uint8_t>> e = encode_chunk_dps(h, dps[p], infos[p]);
-    if (e) payloads[p] = std::move(e).value();
-    else status[p] = e.error();
-  });
+  contents.chunks.resize(chunks);
+  for (std::size_t p = 0; p < chunks; ++p) contents.chunks[p].chunk_id = contents.chunks[p].patch_id = std::uint32_t(p);
+  const auto patch_dps = [&](std::size_t p) { return std::span<const DifferentialPoint>(dps[p]); };
+  if (Status s = builder_detail::encode_chunks(h, contents, patch_dps, "patch"); !s) return s.error();
   h.dp_count = 0;
-  bool first = true;
-  for (std::size_t p = 0; p < chunks; ++p) {
-    if (!status[p]) return make_error(status[p].error().code, "patch " + std::to_string(p) + ": " + status[p].error().message);
-    h.dp_count += infos[p].dp_count;
-    if (infos[p].dp_count > 0) {
-      h.bounds_min = first ? glm::dvec3(infos[p].bounds_min) : glm::min(h.bounds_min, glm::dvec3(infos[p].bounds_min));
-      h.bounds_max = first ? glm::dvec3(infos[p].bounds_max) : glm::max(h.bounds_max, glm::dvec3(infos[p].bounds_max));
-      first = false;
-    }
-    contents.chunks.push_back(infos[p]);
-    contents.payloads.push_back(std::move(payloads[p]));
-  }
+  for (const ChunkInfo& c : contents.chunks) h.dp_count += c.dp_count;
+  builder_detail::set_decoded_bounds(h, contents.chunks);
   h.chunk_count = std::uint32_t(chunks);
   contents.note = view.note();
   return contents;

@@ -50,11 +50,7 @@ Result<BuiltStore> build_hierarchy_store(const Model& model, const BuildOptions&
   if (!h) return h.error();
   const HierarchyLevel& finest = h.value().levels.back();
   out.sampled_dps = finest.sampled_dps;
-  for (const HierarchyLevel& l : h.value().levels) {
-    std::uint64_t n = 0;
-    for (const HierarchyNode& node : l.nodes) n += node.dps.size();
-    out.level_dps.push_back(n);
-  }
+  for (const HierarchyLevel& l : h.value().levels) out.level_dps.push_back(level_dp_count(l));
   for (const HierarchyNode& node : finest.nodes) out.stored.dps.insert(out.stored.dps.end(), node.dps.begin(), node.dps.end());
   out.stored.patch_first = {0, std::uint32_t(out.stored.dps.size())};
   out.stored.epsilon = finest.epsilon;

@@ -333,12 +333,7 @@ Result<std::vector<BuiltNode>> PatchHierarchyBuilder::build_level(std::vector<Re
 // teapot at grid 70: levels of 259 and 519 DPs, the 259 dropped (2,796 bytes
 // of 90,847); at grid 700 the coarsest holds 1 / 3.03 of the next and stays.
 void drop_saturated_roots(Hierarchy& h, double factor) {
-  const auto dps = [](const HierarchyLevel& l) {
-    std::uint64_t n = 0;
-    for (const HierarchyNode& node : l.nodes) n += node.dps.size();
-    return n;
-  };
-  while (h.levels.size() > 2 && double(dps(h.levels[0])) * factor > double(dps(h.levels[1]))) {
+  while (h.levels.size() > 2 && double(level_dp_count(h.levels[0])) * factor > double(level_dp_count(h.levels[1]))) {
     h.levels.erase(h.levels.begin());
     for (HierarchyNode& n : h.levels[0].nodes) n.parent = k_no_parent;
   }

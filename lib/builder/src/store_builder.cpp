@@ -1,5 +1,6 @@
+#include "chunk_encoding.hpp"
+
 #include <dp/codec.hpp>
-#include <dp/parallel.hpp>
 #include <dp/store_builder.hpp>
 
 #include <glm/common.hpp>
@@ -23,22 +24,6 @@ Result<std::vector<std::uint8_t>> encode_chunk_dps(const StoreHeader& h, std::sp
   describe_chunk(decoded, info);
   return payload;
 }
-
-namespace {
-
-// Encodes patch p's DPs as chunk p against header h (encode_chunk_dps).
-Result<std::vector<std::uint8_t>> encode_patch_chunk(const StoreHeader& h, const SampledModel& sampled, std::uint32_t p,
-                                                     ChunkInfo& info) {
-  const std::span<const DifferentialPoint> dps(sampled.dps.data() + sampled.patch_first[p],
-                                               sampled.patch_first[p + 1] - sampled.patch_first[p]);
-  info.chunk_id = p;
-  info.patch_id = p;
-  Result<std::vector<std::uint8_t>> payload = encode_chunk_dps(h, dps, info);
-  if (!payload) return make_error(payload.error().code, "patch " + std::to_string(p) + ": " + payload.error().message);
-  return payload;
-}
-
-} // namespace
 
 Result<StoreContents> build_store_contents(const SampledModel& sampled, const std::string& model_name, Codec codec,
                                            const DpqErrorBounds& dpq_bounds, const ProgressFn& progress) {
@@ -69,27 +54,20 @@ Result<StoreContents> build_store_contents(const SampledModel& sampled, const st
   // against the same header (the baselines derive their error bounds from its
   // diagonal); the decoded bounds replace it at the end.
   const std::uint32_t chunks = std::uint32_t(sampled.patch_first.size() - 1);
-  std::vector<ChunkInfo> infos(chunks);
-  std::vector<std::vector<std::uint8_t>> payloads(chunks);
-  std::vector<Status> status(chunks);
-  parallel_for(
-      chunks, default_thread_count(),
-      [&](std::size_t p) {
-        Result<std::vector<std::uint8_t>> r = encode_patch_chunk(h, sampled, std::uint32_t(p), infos[p]);
-        if (r) payloads[p] = std::move(r).value();
-        else status[p] = r.error();
-      },
-      [&](std::size_t handed_out) { report(progress, double(handed_out) / double(chunks)); });
+  contents.chunks.resize(chunks);
+  for (std::uint32_t p = 0; p < chunks; ++p) contents.chunks[p].chunk_id = contents.chunks[p].patch_id = p;
+  const auto patch_dps = [&](std::size_t p) {
+    return std::span<const DifferentialPoint>(sampled.dps.data() + sampled.patch_first[p],
+                                              sampled.patch_first[p + 1] - sampled.patch_first[p]);
+  };
+  if (Status s = builder_detail::encode_chunks(h, contents, patch_dps, "patch", progress); !s) return s.error();
   glm::dvec3 decoded_min = h.bounds_min, decoded_max = h.bounds_max;
   for (std::uint32_t p = 0; p < chunks; ++p) {
-    if (!status[p]) return status[p].error();
-    const ChunkInfo& info = infos[p];
+    const ChunkInfo& info = contents.chunks[p];
     if (sampled.patch_first[p + 1] > sampled.patch_first[p]) {
       decoded_min = p == 0 ? glm::dvec3(info.bounds_min) : glm::min(decoded_min, glm::dvec3(info.bounds_min));
       decoded_max = p == 0 ? glm::dvec3(info.bounds_max) : glm::max(decoded_max, glm::dvec3(info.bounds_max));
     }
-    contents.chunks.push_back(info);
-    contents.payloads.push_back(std::move(payloads[p]));
   }
   h.bounds_min = decoded_min;
   h.bounds_max = decoded_max;

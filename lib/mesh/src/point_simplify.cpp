@@ -91,11 +91,8 @@ namespace {
 std::vector<DifferentialPoint> with_gap_dps(const CurvatureEstimate& est, const SampledModel& sampled,
                                             const std::vector<CoverWitness>& witnesses,
                                             const std::vector<std::uint32_t>& sources, double diagonal) {
-  std::vector<SurfaceSample> samples;
-  samples.reserve(witnesses.size());
-  for (const CoverWitness& w : witnesses) samples.push_back(w.sample);
   const std::vector<std::uint8_t> covered =
-      covered_samples(samples, sampled.dps, default_coverage_tolerance(diagonal, sampled.epsilon));
+      covered_samples(witness_samples(witnesses), sampled.dps, default_coverage_tolerance(diagonal, sampled.epsilon));
   std::vector<DifferentialPoint> dps = sampled.dps;
   PointSamplingParams colours;
   colours.diffuse = sampled.dps.front().diffuse;

@@ -147,6 +147,13 @@ Result<CoverResult> simplify_by_cover(std::span<const DifferentialPoint> dps, do
   return result;
 }
 
+std::vector<SurfaceSample> witness_samples(std::span<const CoverWitness> witnesses) {
+  std::vector<SurfaceSample> samples;
+  samples.reserve(witnesses.size());
+  for (const CoverWitness& w : witnesses) samples.push_back(w.sample);
+  return samples;
+}
+
 std::vector<std::uint8_t> covered_samples(std::span<const SurfaceSample> samples, std::span<const DifferentialPoint> dps,
                                           const CoverageTolerance& tol) {
   std::vector<std::uint8_t> covered(samples.size(), 0);

@@ -65,6 +65,9 @@ struct HierarchyLevel {
   std::uint64_t sampled_dps = 0;    // sampled before simplification (patch models)
 };
 
+// The DPs of a level, all its nodes together.
+std::uint64_t level_dp_count(const HierarchyLevel& level);
+
 struct Hierarchy {
   std::vector<HierarchyLevel> levels; // coarse to fine
   glm::dvec3 origin{0.0};

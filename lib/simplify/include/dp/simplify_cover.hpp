@@ -55,6 +55,10 @@ Result<CoverResult> simplify_by_cover(std::span<const DifferentialPoint> dps, do
                                       std::span<const CoverWitness> witnesses, double diagonal,
                                       const CoverParams& params = {}, const ProgressFn& progress = {});
 
+// The witnesses' surface samples alone, in order (what covered_samples and
+// count_holes_at take).
+std::vector<SurfaceSample> witness_samples(std::span<const CoverWitness> witnesses);
+
 // Per sample, 1 when a DP covers it (covers() without margin, as
 // count_holes), else 0; on every core.
 std::vector<std::uint8_t> covered_samples(std::span<const SurfaceSample> samples, std::span<const DifferentialPoint> dps,
