@@ -82,8 +82,12 @@ std::vector<glm::dvec3> given_normals(const PointSet& set) {
 }
 
 // Cosine of the largest turn between a fit's axis and its normal for which
-// another pass is skipped.
-constexpr double k_refit_cos = 0.99996192306417; // cos(0.5 degree)
+// another pass is skipped. Measured in CurvatureEstimate.* / CurvatureCloud.*:
+// at 5 degrees every case's curvature, direction and normal error equals the
+// 0.5-degree figure to the printed digit (noise 0.3 spacing: 7.510% against
+// 7.518%), and a noisy cloud skips most refits (0.87x the process CPU time of
+// dp_bench_curvature's noisy case).
+constexpr double k_refit_cos = 0.9961946980917455; // cos(5 degrees)
 
 // The frame at point i from its neighbourhood: started from `start`, or where
 // that is zero from the neighbourhood's PCA normal (sign arbitrary). False
@@ -100,7 +104,7 @@ bool fit_point(const Setup& s, const EstimatorParams& params, const glm::dvec3& 
     if (!mesh_detail::jet_frame(s.fit_points, nb, s.points[i], axis, support, params.degree, f)) break;
     out = f;
     ok = true;
-    // A refit in a frame turned by under k_refit_angle changes nothing the
+    // A refit in a frame turned by under k_refit_cos changes nothing the
     // estimate can resolve (the fit's own gradient already carries the tilt).
     if (glm::dot(axis, f.normal) > k_refit_cos) break;
     axis = f.normal;
