@@ -122,16 +122,14 @@ void flip(SurfaceFrame& f) {
 }
 
 // A cloud without normals: its frames came from unoriented PCA starts; turn
-// them to agree along the propagation tree (fallback frames without a normal
-// stay out of it). graph: the orientation graph where the fits' neighbourhoods
-// gave it, else empty (then built here).
-void orient_frames(const Setup& s, const mesh_detail::PointIndex& index, const std::vector<char>& has_normal,
+// them to agree along the propagation tree over graph, the fits'
+// neighbourhoods' rows (fallback frames without a normal stay out of it).
+void orient_frames(const std::vector<glm::dvec3>& points, const std::vector<char>& has_normal,
                    const std::vector<std::uint32_t>& graph, std::vector<SurfaceFrame>& frames) {
   std::vector<glm::dvec3> n(frames.size(), glm::dvec3(0.0));
   for (std::size_t i = 0; i < frames.size(); ++i)
     if (has_normal[i]) n[i] = frames[i].normal;
-  if (graph.empty()) mesh_detail::orient_by_propagation(s.points, index, n, s.threads);
-  else mesh_detail::orient_by_propagation(s.points, graph, n);
+  mesh_detail::orient_by_propagation(points, graph, n);
   for (std::size_t i = 0; i < frames.size(); ++i)
     if (has_normal[i] && glm::dot(n[i], frames[i].normal) < 0) flip(frames[i]);
 }
@@ -148,17 +146,19 @@ constexpr double k_max_fit_neighbours = 100.0;
 // Keeps a point when a hash of its index in the input (original[k] for the
 // k-th point) falls below the fraction, so the subsample does not alias with
 // a scan's order, nor depend on the order the points are stored in.
+// members receives the kept points' indices k, in order.
 std::vector<glm::dvec3> fit_subset(const std::vector<glm::dvec3>& points, const std::vector<std::uint32_t>& original,
-                                   double fraction) {
+                                   double fraction, std::vector<std::uint32_t>& members) {
   std::vector<glm::dvec3> out;
   out.reserve(static_cast<std::size_t>(fraction * double(points.size())) + 16);
+  members.clear();
   const auto limit = static_cast<std::uint64_t>(fraction * 18446744073709551615.0);
   for (std::size_t k = 0; k < points.size(); ++k) {
     std::uint64_t z = original[k] + 0x9e3779b97f4a7c15ull; // splitmix64
     z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
     z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
     z ^= z >> 31;
-    if (z < limit) out.push_back(points[k]);
+    if (z < limit) out.push_back(points[k]), members.push_back(std::uint32_t(k));
   }
   return out;
 }
@@ -201,6 +201,8 @@ void set_radius(const std::vector<glm::dvec3>& points, const mesh_detail::PointI
 // fit needs, see k_max_fit_neighbours) and their index; empty when all are read.
 struct FitPoints {
   std::vector<glm::dvec3> points;
+  std::vector<std::uint32_t> members;  // points[m] is the input's point members[m]
+  std::vector<std::uint32_t> slot;     // per input point: its m, or UINT32_MAX
   std::unique_ptr<mesh_detail::PointIndex> index;
 };
 
@@ -210,10 +212,59 @@ FitPoints fit_points_of(const std::vector<glm::dvec3>& points, const std::vector
   const double expected = est.spacing > 0 ? 3.14159265358979323846 * (est.radius / est.spacing) * (est.radius / est.spacing) : 0.0;
   FitPoints f;
   if (!(expected > k_max_fit_neighbours)) return f;
-  f.points = fit_subset(points, original, k_max_fit_neighbours / expected);
-  if (f.points.size() < 4 * needed) f.points.clear();
-  else f.index = std::make_unique<mesh_detail::PointIndex>(f.points);
+  f.points = fit_subset(points, original, k_max_fit_neighbours / expected, f.members);
+  if (f.points.size() < 4 * needed) {
+    f.points.clear(), f.members.clear();
+    return f;
+  }
+  f.index = std::make_unique<mesh_detail::PointIndex>(f.points);
+  f.slot.assign(points.size(), UINT32_MAX);
+  for (std::size_t m = 0; m < f.members.size(); ++m) f.slot[f.members[m]] = std::uint32_t(m);
   return f;
+}
+
+// The subsample point nearest p (from a fit's neighbourhood over the subsample).
+std::uint32_t nearest_of(const std::vector<Neighbour>& nb) {
+  std::uint32_t best = UINT32_MAX;
+  double d2 = 0;
+  for (const Neighbour& q : nb)
+    if (best == UINT32_MAX || q.distance2 < d2 || (q.distance2 == d2 && q.index < best)) best = q.index, d2 = q.distance2;
+  return best;
+}
+
+// A cloud without normals whose fits read a subsample (fit.index): the
+// subsample's frames agree along the propagation tree over graph (its rows,
+// over the subsample), and every other point's frame agrees with its nearest
+// subsample point's, anchor[k], which lies within a fit's radius. The full
+// graph's k-NN over every point took 14% of a noisy cloud's time, and this
+// runs where the radius spans 12 spacings and more (the subsample holds about
+// 100 points a radius): a sheet closer than that to another is smoothed
+// across by the fits already. An anchor without a normal (a fallback frame)
+// is replaced by the nearest subsample point that has one.
+void orient_through_subset(const FitPoints& fit, const std::vector<std::uint32_t>& graph,
+                           const std::vector<std::uint32_t>& anchor, const std::vector<char>& has_normal,
+                           std::vector<SurfaceFrame>& frames) {
+  const std::vector<std::uint32_t>& members = fit.members;
+  std::vector<SurfaceFrame> sub(members.size());
+  std::vector<char> sub_has(members.size());
+  for (std::size_t m = 0; m < members.size(); ++m) sub[m] = frames[members[m]], sub_has[m] = has_normal[members[m]];
+  orient_frames(fit.points, sub_has, graph, sub);
+  for (std::size_t m = 0; m < members.size(); ++m) frames[members[m]] = sub[m];
+  std::vector<Neighbour> nb;
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    if (!has_normal[k] || fit.slot[k] != UINT32_MAX) continue;
+    std::uint32_t a = anchor[k];
+    if (a == UINT32_MAX || !sub_has[a]) {
+      fit.index->nearest(frames[k].position, 32, nb);
+      a = UINT32_MAX;
+      for (const Neighbour& q : nb)
+        if (sub_has[q.index]) {
+          a = q.index;
+          break;
+        }
+    }
+    if (a != UINT32_MAX && glm::dot(sub[a].normal, frames[k].normal) < 0) flip(frames[k]);
+  }
 }
 
 } // namespace
@@ -243,21 +294,27 @@ Result<CurvatureEstimate> estimate_curvature(const PointSet& set, const Estimato
   std::vector<SurfaceFrame> frames(n);
   std::vector<char> has_normal(n, 1);
   std::atomic<std::size_t> fallbacks{0};
-  // Where the fits read every point, their neighbourhoods give the orientation graph's rows.
+  // The fits' neighbourhoods give the orientation graph's rows: over every
+  // point, or over the subsample they read (see orient_through_subset).
   constexpr std::size_t row = mesh_detail::k_orientation_neighbours;
-  std::vector<std::uint32_t> graph(est.propagated_normals && !fit.index ? n * row : 0);
+  const bool orient = est.propagated_normals;
+  std::vector<std::uint32_t> graph(orient ? (fit.index ? fit.points.size() : n) * row : 0);
+  std::vector<std::uint32_t> anchor(orient && fit.index ? n : 0, UINT32_MAX);
   mesh_detail::parallel_for(n, est.threads, [&](std::size_t k) {
     thread_local std::vector<Neighbour> nb;
     const glm::dvec3& start = given[order[k]];
     const bool ok = fit_point(s, params, start, k, frames[k], nb);
-    if (!graph.empty()) mesh_detail::nearest_row(nb, std::uint32_t(k), &graph[k * row]);
+    if (orient && !fit.index) mesh_detail::nearest_row(nb, std::uint32_t(k), &graph[k * row]);
+    else if (orient && fit.slot[k] != UINT32_MAX) mesh_detail::nearest_row(nb, fit.slot[k], &graph[fit.slot[k] * row]);
+    else if (orient) anchor[k] = nearest_of(nb);
     if (!ok) {
       frames[k] = flat_frame(points[k], start);
       has_normal[k] = glm::length(start) > 0;
       fallbacks.fetch_add(1, std::memory_order_relaxed);
     }
   });
-  if (est.propagated_normals) orient_frames(s, index, has_normal, graph, frames);
+  if (orient && fit.index) orient_through_subset(fit, graph, anchor, has_normal, frames);
+  else if (orient) orient_frames(points, has_normal, graph, frames);
   est.fallbacks = fallbacks.load();
   est.frames.resize(n);
   for (std::size_t k = 0; k < n; ++k) est.frames[order[k]] = frames[k];
