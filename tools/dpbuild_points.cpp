@@ -28,8 +28,11 @@ int fail(const Error& e) {
 
 const char* orientation_of(const PointSet& ps, const CurvatureEstimate& e) {
   if (ps.is_mesh()) return "mesh winding";
-  return e.propagated_normals ? "PCA normals, minimum spanning tree over the 10-nearest graph, from the topmost point"
-                              : "the file's normals";
+  if (!e.propagated_normals) return "the file's normals";
+  return e.fit_points < e.frames.size()
+             ? "PCA normals, minimum spanning tree over the fit subsample's 10-nearest graph, from the topmost point; "
+               "every other point agrees with its nearest subsample point"
+             : "PCA normals, minimum spanning tree over the 10-nearest graph, from the topmost point";
 }
 
 // The settings that made the frames, as printed with --json and kept in the store's note.

@@ -8,7 +8,9 @@
 // the mesh's triangle winding, or the file's normals, or for a cloud without
 // normals are oriented by propagation (outward from the topmost point): each
 // point's frame is fitted from its PCA normal, then the fitted normals are
-// turned to agree over a minimum spanning tree of the 10-nearest graph.
+// turned to agree over a minimum spanning tree of the 10-nearest graph (where
+// the fits read a subsample, the subsample's graph, every other point agreeing
+// with its nearest subsample point).
 #pragma once
 
 #include <dp/error.hpp>
@@ -26,7 +28,7 @@ struct EstimatorParams {
                                 // <= 0: chosen from the data, 3 to 20 spacings, by pilot fits that
                                 // measure noise and curvature and balance the fit's bias against its noise
   int degree = 2;               // jet degree: 2 (quadric) or 3 (cubic)
-  int passes = 2;               // fits per point at most; each later pass refits in the frame of the last fit's normal, skipped once a fit turns the normal by under 0.5 degree
+  int passes = 2;               // fits per point at most; each later pass refits in the frame of the last fit's normal, skipped once a fit turns the normal by under 5 degrees
   int threads = 0;              // worker threads; 0: dp::default_thread_count() (DP_THREADS, else every core)
 };
 
