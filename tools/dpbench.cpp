@@ -224,10 +224,10 @@ int main(int argc, char** argv) {
               "max pos err (diag) | max frame err (deg) | max curv err (rel) | colours |\n", threads);
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Case& c : cases) {
-    const dp::Codec codecs[] = {dp::Codec::raw, dp::Codec::dpq, dp::Codec::draco, dp::Codec::meshopt};
-    Row rows[4];
-    for (int k = 0; k < 4; ++k) rows[k] = measure(c.sampled, codecs[k], min_seconds, threads);
-    for (int k = 0; k < 4; ++k) {
+    const dp::Codec codecs[] = {dp::Codec::raw, dp::Codec::dpq, dp::Codec::draco, dp::Codec::meshopt, dp::Codec::dpq_fast};
+    Row rows[5];
+    for (int k = 0; k < 5; ++k) rows[k] = measure(c.sampled, codecs[k], min_seconds, threads);
+    for (int k = 0; k < 5; ++k) {
       const Row& r = rows[k];
       std::printf("| %s | %zu | %s | %.2f | %.2fx | %.2f | %.2f | %.2f | %.2e | %.3f | %.4f | %s |\n", c.label.c_str(),
                   c.sampled.dps.size(), dp::codec_name(codecs[k]), r.bytes_per_dp, r.bytes_per_dp / rows[1].bytes_per_dp,

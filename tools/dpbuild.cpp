@@ -47,7 +47,8 @@ int main(int argc, char** argv) {
   app.add_option("--delta", params.delta,
                  "max principal half-width in model units (default: 3 x the median distance between "
                  "grid-adjacent samples, so unsimplified rectangles overlap at any grid and scale)");
-  app.add_option("--codec", codec_arg, "chunk codec: dpq (compact), raw (62 B/DP), draco, meshopt (baselines)")
+  app.add_option("--codec", codec_arg, "chunk codec: dpq (compact), dpq-fast (dpq's quantization, faster to decode, up to 1.25 x the bytes), "
+                 "raw (62 B/DP), draco, meshopt (baselines)")
       ->capture_default_str();
   std::uint64_t warp_seed = 0;
   auto* warp = app.add_option("--warp", warp_seed, "rotate and smoothly warp the model first (seed), see dp/warp.hpp");

@@ -284,8 +284,8 @@ Result<Message> decode_model_info(PayloadReader& r) {
   r.check(h.level_count >= 1 && h.level_count <= k_store_max_levels, "level_count", "is outside 1.." +
                                                                         std::to_string(k_store_max_levels));
   if (!r.failed())
-    r.check(h.codec == Codec::dpq ? validate_dpq_params(h.dpq).ok() : h.dpq == DpqParams{}, "dpq",
-            h.codec == Codec::dpq ? "parameters are out of range" : "parameters must be zero for this codec");
+    r.check(codec_has_dpq_params(h.codec) ? validate_dpq_params(h.dpq).ok() : h.dpq == DpqParams{}, "dpq",
+            codec_has_dpq_params(h.codec) ? "parameters are out of range" : "parameters must be zero for this codec");
   const std::uint32_t n = r.get_count(k_chunk_entry_wire_bytes, "chunks");
   r.check(n <= k_store_max_chunks, "chunks", "count " + std::to_string(n) + " exceeds the store limit");
   if (r.failed()) return r.finish(std::move(m));

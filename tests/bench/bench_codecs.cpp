@@ -78,14 +78,17 @@ void BM_Decode(benchmark::State& state) {
   state.counters["bytes_per_dp"] = bytes_per_dp(contents);
 }
 BENCHMARK(BM_Decode)
-    ->ArgsProduct({{int(dp::Codec::raw), int(dp::Codec::dpq), int(dp::Codec::draco), int(dp::Codec::meshopt)},
+    ->ArgsProduct({{int(dp::Codec::raw), int(dp::Codec::dpq), int(dp::Codec::draco), int(dp::Codec::meshopt),
+                    int(dp::Codec::dpq_fast)},
                    {simplified, dense, sparse}})
     ->Unit(benchmark::kMillisecond);
 
 // dpq encoding, chunk by chunk: argument 0 the candidate from the estimate
-// (the default), 1 every candidate encoded and the smallest kept.
+// (the default), 1 every candidate encoded and the smallest kept, 2 the
+// estimated candidate in the fast profile (payload format 4).
 void BM_EncodeDpq(benchmark::State& state) {
-  const bool exhaustive = state.range(0) != 0;
+  const bool exhaustive = state.range(0) == 1;
+  const dp::DpqProfile profile = state.range(0) == 2 ? dp::DpqProfile::fast : dp::DpqProfile::compact;
   const int set = int(state.range(1));
   const dp::SampledModel& s = dps_of(set);
   const dp::StoreHeader& header = store_of(set, dp::Codec::dpq).header;
@@ -97,16 +100,17 @@ void BM_EncodeDpq(benchmark::State& state) {
       const std::span<const dp::DifferentialPoint> chunk(s.dps.data() + s.patch_first[p],
                                                          s.patch_first[p + 1] - s.patch_first[p]);
       payload.clear();
-      if (!dp::encode_dpq(chunk, header.dpq, {dp::DpqOrder::best, exhaustive}, payload))
+      if (!dp::encode_dpq(chunk, header.dpq, {dp::DpqOrder::best, exhaustive, profile}, payload))
         state.SkipWithError("encode failed");
       dps += chunk.size(), bytes += payload.size();
     }
   }
-  state.SetLabel(std::string(exhaustive ? "every candidate" : "estimated candidate") + ", " + set_name(set));
+  state.SetLabel(std::string(exhaustive ? "every candidate" : "estimated candidate") +
+                 (profile == dp::DpqProfile::fast ? " (fast)" : "") + ", " + set_name(set));
   state.counters["dps_per_s"] = benchmark::Counter(double(dps), benchmark::Counter::kIsRate);
   state.counters["payload_bytes_per_dp"] = double(bytes) / double(s.dps.size());
 }
-BENCHMARK(BM_EncodeDpq)->ArgsProduct({{0, 1}, {simplified, dense, sparse}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EncodeDpq)->ArgsProduct({{0, 1, 2}, {simplified, dense, sparse}})->Unit(benchmark::kMillisecond);
 
 // The console report, then dpq against raw and meshopt + zstd from the same run.
 class RatioReporter : public benchmark::ConsoleReporter {
@@ -122,18 +126,24 @@ public:
   }
   void Finalize() override {
     ConsoleReporter::Finalize();
-    std::printf("\ndpq decode against the baselines, this run (thread CPU time; wall/CPU shows the load):\n");
-    std::printf("| set | dpq M DP/s | raw M DP/s | meshopt+zstd M DP/s | dpq/raw | dpq/meshopt | dpq B/DP | "
-                "meshopt B/DP | wall/CPU |\n|---|---|---|---|---|---|---|---|---|\n");
+    std::printf("\ndpq decode against the baselines, this run (thread CPU time; wall/CPU shows the load; "
+                "B/DP vs dpq: the fast profile's bytes against the default's):\n");
+    std::printf("| set | codec | M DP/s | raw M DP/s | meshopt+zstd M DP/s | vs raw | vs meshopt | B/DP | B/DP vs dpq | "
+                "meshopt B/DP | wall/CPU |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (int set : {simplified, dense, sparse}) {
       const auto find = [&](dp::Codec c) {
         auto it = results_.find(std::string(dp::codec_name(c)) + ", " + set_name(set));
         return it == results_.end() ? Result{} : it->second;
       };
-      const Result d = find(dp::Codec::dpq), r = find(dp::Codec::raw), m = find(dp::Codec::meshopt);
-      if (d.rate <= 0 || r.rate <= 0 || m.rate <= 0) continue;
-      std::printf("| %s | %.2f | %.1f | %.2f | %.3f | %.2f | %.2f | %.2f | %.2f |\n", set_name(set), d.rate * 1e-6,
-                  r.rate * 1e-6, m.rate * 1e-6, d.rate / r.rate, d.rate / m.rate, d.bytes, m.bytes, d.wall_per_cpu);
+      const Result base = find(dp::Codec::dpq), r = find(dp::Codec::raw), m = find(dp::Codec::meshopt);
+      if (r.rate <= 0 || m.rate <= 0) continue;
+      for (dp::Codec c : {dp::Codec::dpq, dp::Codec::dpq_fast}) {
+        const Result d = find(c);
+        if (d.rate <= 0) continue;
+        std::printf("| %s | %s | %.2f | %.1f | %.2f | %.3f | %.2f | %.3f | %.3f | %.2f | %.2f |\n", set_name(set),
+                    dp::codec_name(c), d.rate * 1e-6, r.rate * 1e-6, m.rate * 1e-6, d.rate / r.rate, d.rate / m.rate,
+                    d.bytes, base.bytes > 0 ? d.bytes / base.bytes : 0.0, m.bytes, d.wall_per_cpu);
+      }
     }
   }
 

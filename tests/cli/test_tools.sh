@@ -71,7 +71,7 @@ expect_fail "unknown model: exit 1, built-ins listed" 1 "no-such-model.*teapot" 
 timeout 120 "$bin/dpbuild" teapot -o "$tmp/t20raw.dps" --grid 20 --no-simplify --codec raw -q
 timeout 120 "$bin/dpbuild" teapot -o "$tmp/t20.dps" --grid 20 --no-simplify -q
 check "default codec dpq" bash -c "timeout 60 '$bin/dpinfo' '$tmp/t20.dps' --json | grep -q '\"codec\":\"dpq\"'"
-for c in dpq draco meshopt; do
+for c in dpq dpq-fast draco meshopt; do
   timeout 120 "$bin/dpbuild" teapot -o "$tmp/t20$c.dps" --grid 20 --no-simplify --codec $c -q
   timeout 120 "$bin/dpinfo" "$tmp/t20raw.dps" --compare "$tmp/t20$c.dps" --json > "$tmp/cmp.json"
   check "$c compare exit 0" test $? -eq 0
@@ -81,6 +81,11 @@ for c in dpq draco meshopt; do
   check "$c colours exact" test "$(json_field "$tmp/cmp.json" colour_mismatches)" = 0
   check "$c all matched" test "$(json_field "$tmp/cmp.json" unmatched)" = 0
 done
+# dpq-fast: the same quantization (the very DPs of dpq), at most 1.25 x its bytes.
+timeout 120 "$bin/dpinfo" "$tmp/t20dpq.dps" --compare "$tmp/t20dpq-fast.dps" --json > "$tmp/cmpfast.json"
+check "dpq-fast decodes to dpq's DPs" test "$(json_field "$tmp/cmpfast.json" max_position_error)" = 0.0
+check "dpq-fast codec named" bash -c "timeout 60 '$bin/dpinfo' '$tmp/t20dpq-fast.dps' --json | grep -q '\"codec\":\"dpq-fast\"'"
+check "dpq-fast at most 1.25 x dpq" test $(stat -c %s "$tmp/t20dpq-fast.dps") -le $(($(stat -c %s "$tmp/t20dpq.dps") * 5 / 4))
 check "dpq smaller than a tenth of raw" test $(stat -c %s "$tmp/t20dpq.dps") -lt $(($(stat -c %s "$tmp/t20raw.dps") / 10))
 expect_fail "unknown codec: exit 1, named" 1 "unknown_codec: unknown codec 'zip'" "$bin/dpbuild" teapot -o "$tmp/x.dps" --codec zip -q
 timeout 120 "$bin/dpbuild" teapot -o "$tmp/warp.dps" --grid 8 --warp 7 -q

@@ -91,10 +91,11 @@ void model_seeds(const std::filesystem::path& bpt_dir, const std::filesystem::pa
 }
 
 void chunk_decoder_seeds(const std::filesystem::path& dir) {
-  const dp::Codec codecs[] = {dp::Codec::raw, dp::Codec::dpq, dp::Codec::meshopt};
+  // In fuzz_chunk_decoder's selector order.
+  const dp::Codec codecs[] = {dp::Codec::raw, dp::Codec::dpq, dp::Codec::meshopt, dp::Codec::dpq_fast};
   for (const char* model : {"teapot", "sphere8", "geomdl_surface01"})
     for (int grid : {2, 5, 9, 30}) // 30: dense enough for dpq's row predictors
-      for (int c = 0; c < 3; ++c) {
+      for (int c = 0; c < 4; ++c) {
         const dp::SampledModel s = sampled(model, grid);
         dp::StoreHeader header;
         header.codec = codecs[c];
@@ -102,7 +103,7 @@ void chunk_decoder_seeds(const std::filesystem::path& dir) {
         header.delta = 0.05;
         header.bounds_min = s.patch_first.empty() ? glm::dvec3(0.0) : glm::dvec3(-2.0);
         header.bounds_max = glm::dvec3(2.0);
-        if (header.codec == dp::Codec::dpq) header.dpq = dp::dpq_params_for(4.0);
+        if (dp::codec_has_dpq_params(header.codec)) header.dpq = dp::dpq_params_for(4.0);
         const std::span<const dp::DifferentialPoint> chunk(s.dps.data(), s.patch_first[1]);
         const std::string name = std::string(model) + "_" + std::to_string(grid) + "_" + dp::codec_name(codecs[c]);
         const Bytes payload = checked(dp::encode_chunk_payload(header, chunk), name);
@@ -114,7 +115,7 @@ void chunk_decoder_seeds(const std::filesystem::path& dir) {
 
 void store_seeds(const std::filesystem::path& dir) {
   for (const char* model : {"sphere8", "teapot"})
-    for (dp::Codec codec : {dp::Codec::raw, dp::Codec::dpq, dp::Codec::meshopt}) {
+    for (dp::Codec codec : {dp::Codec::raw, dp::Codec::dpq, dp::Codec::meshopt, dp::Codec::dpq_fast}) {
       const std::string name = std::string(model) + "_" + dp::codec_name(codec);
       const dp::StoreContents contents = checked(dp::build_store_contents(sampled(model, 2), model, codec), name);
       const Bytes file = checked(dp::serialize_store(contents), name);

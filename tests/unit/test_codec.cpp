@@ -214,6 +214,68 @@ TEST(Dpq, ReadsPayloadFormats2And3) {
   expect_committed_chunk_decodes("dpq_format3_teapot_30", k_dpq_format, k_dpq_format_exact);
 }
 
+TEST(Dpq, ReadsPayloadFormat4) {
+  expect_committed_chunk_decodes("dpq_format4_teapot_30", k_dpq_format_fast, k_dpq_format);
+}
+
+// The fast profile changes only the entropy stage: the same candidate, the
+// same quantization and prediction, so it decodes to the very DPs of the
+// default profile (hence the same error bounds), in the same order, on a
+// sparse and a dense grid (rows and predictors), a chain and a simplified set.
+TEST(Dpq, FastProfileDecodesToTheDefaultProfilesDps) {
+  const Model teapot = builtin_model("teapot").value();
+  for (const Model& m : {teapot, warp_model(teapot, 3), builtin_model("geomdl_surface01").value()})
+    for (int grid : {6, 40}) {
+      SCOPED_TRACE(m.name + " grid " + std::to_string(grid));
+      Chunk c = sample_chunk(m, grid, Codec::dpq, 0);
+      if (grid == 40) { // every seventh DP dropped: no grid left, a chain or sampling order
+        std::vector<DifferentialPoint> kept;
+        for (std::size_t i = 0; i < c.dps.size(); ++i)
+          if (i % 7 != 1) kept.push_back(c.dps[i]);
+        c.dps = kept;
+      }
+      std::vector<std::uint8_t> compact, fast;
+      const CompareStats st = round_trip(c, compact);
+      expect_within_bounds(st, c.header);
+      Chunk f = c;
+      f.header.codec = Codec::dpq_fast;
+      const CompareStats fst = round_trip(f, fast);
+      expect_within_bounds(fst, f.header);
+      ASSERT_EQ(fast[0], k_dpq_format_fast);
+      ASSERT_EQ(compact[0], k_dpq_format);
+      std::vector<DifferentialPoint> a(c.dps.size()), b(c.dps.size());
+      ASSERT_TRUE(decode_chunk_payload(c.header, compact, a).ok());
+      ASSERT_TRUE(decode_chunk_payload(f.header, fast, b).ok());
+      EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(DifferentialPoint)), 0);
+      EXPECT_EQ(st.max_position_error, fst.max_position_error);
+      EXPECT_EQ(st.max_frame_degrees, fst.max_frame_degrees);
+      // Either codec id reads either format: the payload says which it is.
+      ASSERT_TRUE(decode_chunk_payload(c.header, fast, b).ok());
+      EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(DifferentialPoint)), 0);
+    }
+}
+
+// Format 4 keeps a payload at most k_dpq_max_dps_per_byte DPs a byte, however
+// well zstd compresses it: a chunk of one DP repeated is padded, and the
+// padding must be exactly that and zero.
+TEST(Dpq, FastProfilePadsConstantChunks) {
+  Chunk c = sample_chunk(builtin_model("teapot").value(), 6, Codec::dpq_fast);
+  c.dps.assign(20000, c.dps[7]);
+  const std::vector<std::uint8_t> payload = encode_chunk_payload(c.header, c.dps).value();
+  EXPECT_EQ(payload.size(), (c.dps.size() - 64 + 63) / 64) << "padded to the least size a reader accepts";
+  EXPECT_TRUE(check_payload_holds(Codec::dpq_fast, c.dps.size(), payload.size()).ok()) << payload.size();
+  EXPECT_EQ(payload.back(), 0);
+  std::vector<DifferentialPoint> out(c.dps.size());
+  ASSERT_TRUE(decode_chunk_payload(c.header, payload, out).ok());
+  for (const DifferentialPoint& dp : out)
+    ASSERT_LE(glm::length(glm::dvec3(dp.position) - glm::dvec3(c.dps[0].position)), dpq_max_position_error(c.header.dpq));
+  std::vector<std::uint8_t> p = payload;
+  p.back() = 1;
+  EXPECT_EQ(test::error_code(decode_chunk_payload(c.header, p, out)), ErrorCode::corrupt) << "non-zero padding";
+  p = payload, p.pop_back();
+  EXPECT_EQ(test::error_code(decode_chunk_payload(c.header, p, out)), ErrorCode::corrupt) << "short padding";
+}
+
 TEST(Dpq, HalfWidthsRecomputedAndColoursFromPalette) {
   Chunk c = sample_chunk(builtin_model("sphere8").value(), 10, Codec::dpq, 0);
   for (std::size_t i = 0; i < c.dps.size(); ++i) c.dps[i].diffuse = Rgb8{std::uint8_t(i % 3 * 100), 7, 9};
@@ -282,7 +344,8 @@ void expect_flips_decoded(Codec codec, std::size_t decoded, std::size_t flips) {
     Codec codec;
     std::size_t decoded, flips;
   };
-  for (const Measured& m : {Measured{Codec::dpq, 49, 281}, Measured{Codec::meshopt, 397, 504},
+  for (const Measured& m : {Measured{Codec::dpq, 49, 281}, Measured{Codec::dpq_fast, 173, 365},
+                            Measured{Codec::meshopt, 397, 504},
                             Measured{Codec::draco, 1183, 1314}, Measured{Codec::raw, 2232, 2232}}) {
     if (m.codec != codec) continue;
     EXPECT_EQ(flips, m.flips) << "payload size changed: re-measure";
@@ -313,7 +376,7 @@ bool is_payload_error(ErrorCode code) {
 
 TEST(Decoders, TruncatedAndFlippedPayloadsAreRefusedOrValid) {
   const Model teapot = builtin_model("teapot").value();
-  for (Codec codec : {Codec::dpq, Codec::meshopt, Codec::draco, Codec::raw}) {
+  for (Codec codec : {Codec::dpq, Codec::dpq_fast, Codec::meshopt, Codec::draco, Codec::raw}) {
     const Chunk c = sample_chunk(teapot, 6, codec);
     const std::vector<std::uint8_t> payload = encode_chunk_payload(c.header, c.dps).value();
     std::vector<DifferentialPoint> out(c.dps.size());
@@ -350,7 +413,9 @@ TEST(Decoders, TruncatedAndFlippedPayloadsAreRefusedOrValid) {
 }
 
 TEST(Decoders, DpqNamedErrors) {
-  const Chunk c = sample_chunk(builtin_model("teapot").value(), 6, Codec::dpq);
+  for (Codec codec : {Codec::dpq, Codec::dpq_fast}) {
+  SCOPED_TRACE(codec_name(codec));
+  const Chunk c = sample_chunk(builtin_model("teapot").value(), 6, codec);
   std::vector<std::uint8_t> payload = encode_chunk_payload(c.header, c.dps).value();
   std::vector<DifferentialPoint> out(c.dps.size());
   const auto code_of = [&](std::vector<std::uint8_t> p) {
@@ -370,6 +435,9 @@ TEST(Decoders, DpqNamedErrors) {
   const float nan = std::numeric_limits<float>::quiet_NaN();
   p = payload, std::memcpy(p.data() + 12, &nan, 4);
   EXPECT_EQ(code_of(p), ErrorCode::non_finite);
+  p = payload, p[2] ^= 1;
+  EXPECT_EQ(code_of(p), ErrorCode::corrupt) << "entropy byte that does not match the format";
+  }
 }
 
 // A header's dpq parameters scale every decoded value: a payload decoded with
@@ -478,11 +546,14 @@ TEST(Store, DpqStoreRoundTripAndHeaderParams) {
   SamplingParams params;
   params.grid = 8;
   const SampledModel s = sample_model(builtin_model("teapot").value(), params).value();
-  const StoreContents contents = build_store_contents(s, "teapot", Codec::dpq).value();
+  for (Codec codec : {Codec::dpq, Codec::dpq_fast}) {
+  SCOPED_TRACE(codec_name(codec));
+  EXPECT_EQ(parse_codec(codec_name(codec)).value(), codec);
+  const StoreContents contents = build_store_contents(s, "teapot", codec).value();
   const std::vector<std::uint8_t> bytes = serialize_store(contents).value();
   const StoreView view = StoreView::parse(bytes, "mem").value();
   EXPECT_EQ(view.header().version_minor, k_store_version_minor);
-  EXPECT_EQ(view.header().codec, Codec::dpq);
+  EXPECT_EQ(view.header().codec, codec);
   EXPECT_EQ(view.header().dpq, contents.header.dpq);
   // Every chunk decodes, and the decoded DPs are the sampled ones within dpq's bounds.
   std::vector<DifferentialPoint> dps, all;
@@ -495,6 +566,8 @@ TEST(Store, DpqStoreRoundTripAndHeaderParams) {
   compare_dps(s.dps, all, DpqErrorBounds{}.curvature_floor_fraction / diagonal(view.header()), st);
   expect_within_bounds(st, view.header());
   EXPECT_GT(st.max_position_error, 0.0) << "dpq is lossy: the comparison saw coded DPs";
+  }
+  const StoreContents contents = build_store_contents(s, "teapot", Codec::dpq).value();
   // dpq parameters on a raw store are refused when writing.
   StoreContents raw = build_store_contents(s, "teapot", Codec::raw).value();
   raw.header.dpq = contents.header.dpq;

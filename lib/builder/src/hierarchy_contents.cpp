@@ -70,7 +70,7 @@ Result<StoreContents> hierarchy_store_contents(const Hierarchy& hierarchy, const
       }
       h.dp_count += n.dps.size();
     }
-  if (codec == Codec::dpq) h.dpq = dpq_params_for(std::max(glm::length(h.bounds_max - h.bounds_min), 1e-30), dpq_bounds);
+  if (codec_has_dpq_params(codec)) h.dpq = dpq_params_for(std::max(glm::length(h.bounds_max - h.bounds_min), 1e-30), dpq_bounds);
   contents.chunks = std::move(infos);
   const auto node_dps = [&](std::size_t i) { return std::span<const DifferentialPoint>(nodes[i]->dps); };
   if (Status s = builder_detail::encode_chunks(h, contents, node_dps, "node", progress); !s) return s.error();

@@ -47,7 +47,7 @@ Result<StoreContents> build_store_contents(const SampledModel& sampled, const st
       h.bounds_max = glm::max(h.bounds_max, glm::dvec3(dp.position));
     }
   }
-  if (codec == Codec::dpq) h.dpq = dpq_params_for(std::max(glm::length(h.bounds_max - h.bounds_min), 1e-30), dpq_bounds);
+  if (codec_has_dpq_params(codec)) h.dpq = dpq_params_for(std::max(glm::length(h.bounds_max - h.bounds_min), 1e-30), dpq_bounds);
   // Chunks are independent: each is encoded and round-tripped on its own
   // thread into its own slot, and the slots are gathered in chunk order, so
   // the store is byte for byte the one-thread store. Every chunk is encoded

@@ -14,8 +14,12 @@ Result<std::vector<std::uint8_t>> encode_chunk_payload(const StoreHeader& header
   switch (header.codec) {
   case Codec::raw: encode_raw(dps, out); return out;
   case Codec::dpq:
-    if (Status s = encode_dpq(dps, header.dpq, {}, out); !s) return s.error();
+  case Codec::dpq_fast: {
+    DpqEncodeOptions options;
+    options.profile = header.codec == Codec::dpq_fast ? DpqProfile::fast : DpqProfile::compact;
+    if (Status s = encode_dpq(dps, header.dpq, options, out); !s) return s.error();
     return out;
+  }
   case Codec::draco:
     if (Status s = encode_draco(dps, baseline_bounds_for(header), out); !s) return s.error();
     return out;
@@ -30,7 +34,8 @@ Status decode_chunk_payload(const StoreHeader& header, std::span<const std::uint
                             std::span<DifferentialPoint> out) {
   switch (header.codec) {
   case Codec::raw: return decode_raw(payload, header.epsilon, header.delta, out);
-  case Codec::dpq: return decode_dpq(payload, header.dpq, header.epsilon, header.delta, out);
+  case Codec::dpq: // either reads every dpq payload format: the payload says which it is
+  case Codec::dpq_fast: return decode_dpq(payload, header.dpq, header.epsilon, header.delta, out);
   case Codec::draco: return decode_draco(payload, header.epsilon, header.delta, out);
   case Codec::meshopt: return decode_meshopt(payload, header.epsilon, header.delta, out);
   }

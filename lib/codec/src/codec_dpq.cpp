@@ -2,6 +2,7 @@
 // Built with -ffp-contract=off (lib/codec/CMakeLists.txt): the prediction code
 // below must round identically in encoder and decoder.
 #include "curvature_code.hpp"
+#include "plane_coder.hpp"
 #include "point_order.hpp"
 #include "range_coder.hpp"
 
@@ -9,6 +10,7 @@
 #include <dp/bytes.hpp>
 #include <dp/codec_dpq.hpp>
 #include <dp/compare.hpp>
+#include <dp/store.hpp>
 
 #include <glm/geometric.hpp>
 
@@ -638,13 +640,43 @@ std::uint64_t estimated_bits(const Candidate& c, const DpqParams& params, std::s
   return bits;
 }
 
+// Format 4's entropy stage (plane_coder.hpp): the residual streams in one
+// zstd frame, the colour indices (only with a palette of two or more) in a
+// second. Measured (dp_bench_codecs, level 19): one frame per field (position
+// x/y, z, turns and flags, rotation, curvatures) was 4% larger on the default
+// teapot store, whose chunks of a few hundred DPs pay for every frame's
+// Huffman table, and 1.6% larger on dense grid 70.
+std::span<const std::vector<int>> plane_groups(bool with_colour) {
+  static const std::vector<std::vector<int>> groups{
+      {s_pos_x, s_pos_y, s_pos_z, s_rot_turn, s_rot_fine, s_rot_index, s_rot_a, s_rot_b, s_rot_c, s_k_u, s_k_v},
+      {s_colour}};
+  return std::span<const std::vector<int>>(groups).first(with_colour ? 2 : 1);
+}
+
+// zstd's level for format 4. Its optimal parsing (levels 16 and up) finds the
+// runs of zeros of dense grids, but costs encoding time: measured against 19,
+// level 15 is 0.7% larger on the default teapot store and 2.4% on dense grid
+// 70, and encodes 2.2x (default store) to 3.3x (grid 70) faster; level 12
+// was 13% larger on grid 70.
+constexpr int k_plane_zstd_level = 15;
+
+// Zero bytes after format 4's frames that keep a payload of `count` DPs at
+// most k_dpq_max_dps_per_byte DPs a byte (store.hpp: a reader refuses more
+// before allocating), however well zstd compresses a constant chunk.
+std::size_t plane_padding(std::size_t count, std::size_t bytes) {
+  const std::size_t least = count > 64 ? (count - 64 + k_dpq_max_dps_per_byte - 1) / k_dpq_max_dps_per_byte : 0;
+  return bytes < least ? least - bytes : 0;
+}
+
 // The payload of candidate c from its residuals.
 void write_payload(std::span<const DifferentialPoint> dps, const Candidate& c,
-                   const std::vector<DifferentialPoint>& palette, const Residuals& res, std::vector<std::uint8_t>& payload) {
+                   const std::vector<DifferentialPoint>& palette, const Residuals& res, DpqProfile profile,
+                   std::vector<std::uint8_t>& payload) {
   ByteWriter w(payload);
-  w.put(k_dpq_format);
+  const bool fast = profile == DpqProfile::fast;
+  w.put(fast ? k_dpq_format_fast : k_dpq_format);
   w.put(std::uint8_t(c.kind));
-  w.put(std::uint8_t(0)); // entropy coder: range coder
+  w.put(fast ? k_entropy_planes : k_entropy_range); // entropy stage
   w.put(c.predictor);
   w.put(std::uint32_t(dps.size()));
   w.put(std::uint32_t(c.stride));
@@ -657,7 +689,12 @@ void write_payload(std::span<const DifferentialPoint> dps, const Candidate& c,
     w.put(col.diffuse.r), w.put(col.diffuse.g), w.put(col.diffuse.b);
     w.put(col.specular.r), w.put(col.specular.g), w.put(col.specular.b);
   }
-  if (!dps.empty()) range_code(res, palette.size() > 1, c.stride, payload);
+  if (dps.empty()) return;
+  if (!fast) return range_code(res, palette.size() > 1, c.stride, payload);
+  std::array<std::span<const std::int32_t>, k_stream_count> streams;
+  for (int k = 0; k < k_stream_count; ++k) streams[k] = res.s[k];
+  detail::encode_planes(streams, plane_groups(palette.size() > 1), k_plane_zstd_level, payload);
+  payload.resize(payload.size() + plane_padding(dps.size(), payload.size()), 0);
 }
 
 } // namespace
@@ -713,7 +750,7 @@ Status encode_dpq(std::span<const DifferentialPoint> dps, const DpqParams& param
         !s)
       return s;
     std::vector<std::uint8_t> payload;
-    write_payload(dps, c, palette, res, payload);
+    write_payload(dps, c, palette, res, options.profile, payload);
     if (best.empty() || payload.size() < best.size()) best = std::move(payload);
   }
   out.insert(out.end(), best.begin(), best.end());
@@ -725,6 +762,7 @@ namespace {
 // A payload's fixed header, palette and residual bytes, validated.
 struct DpqPayload {
   FrameRounding rounding = k_written_rounding; // format 3 newton, format 2 exact
+  std::uint8_t entropy = k_entropy_range;
   std::uint8_t predictor = 0;
   std::uint32_t count = 0, stride = 0;
   glm::vec3 origin{0.0f}, first_normal{0.0f}, first_u{0.0f};
@@ -747,8 +785,8 @@ Status check_first_dp(const DpqPayload& h) {
 // Reads and checks everything before the residual streams; expected_count is the chunk table's.
 Status read_dpq_payload(std::span<const std::uint8_t> payload, std::size_t expected_count, DpqPayload& h) {
   ByteReader r(payload);
-  std::uint8_t format = 0, order = 0, entropy = 0;
-  r.get(format), r.get(order), r.get(entropy), r.get(h.predictor), r.get(h.count), r.get(h.stride);
+  std::uint8_t format = 0, order = 0;
+  r.get(format), r.get(order), r.get(h.entropy), r.get(h.predictor), r.get(h.count), r.get(h.stride);
   for (int k = 0; k < 3; ++k) r.get(h.origin[k]);
   for (int k = 0; k < 3; ++k) r.get(h.first_normal[k]);
   for (int k = 0; k < 3; ++k) r.get(h.first_u[k]);
@@ -757,12 +795,13 @@ Status read_dpq_payload(std::span<const std::uint8_t> payload, std::size_t expec
     return make_error(ErrorCode::truncated, "dpq payload of " + std::to_string(payload.size()) +
                                                 " bytes is shorter than its " + std::to_string(k_fixed_header_bytes) +
                                                 "-byte header");
-  if (format != k_dpq_format && format != k_dpq_format_exact)
+  if (format != k_dpq_format && format != k_dpq_format_exact && format != k_dpq_format_fast)
     return make_error(ErrorCode::unsupported_version, "dpq payload format " + std::to_string(format) +
-                                                          ", this build reads " + std::to_string(k_dpq_format) +
-                                                          " and " + std::to_string(k_dpq_format_exact));
-  h.rounding = format == k_dpq_format ? k_written_rounding : FrameRounding::exact;
-  if (order > std::uint8_t(DpqOrder::chain) || entropy != 0 || (h.predictor & ~k_predictor_mask) != 0)
+                                                          ", this build reads " + std::to_string(k_dpq_format_exact) +
+                                                          " to " + std::to_string(k_dpq_format_fast));
+  h.rounding = format == k_dpq_format_exact ? FrameRounding::exact : k_written_rounding;
+  const std::uint8_t entropy = format == k_dpq_format_fast ? k_entropy_planes : k_entropy_range;
+  if (order > std::uint8_t(DpqOrder::chain) || h.entropy != entropy || (h.predictor & ~k_predictor_mask) != 0)
     return make_error(ErrorCode::corrupt, "dpq payload header has unknown order / entropy / predictor values");
   if (h.count != expected_count)
     return make_error(ErrorCode::corrupt, "dpq payload holds " + std::to_string(h.count) +
@@ -784,8 +823,26 @@ Status read_dpq_payload(std::span<const std::uint8_t> payload, std::size_t expec
   return {};
 }
 
+// Format 4's entropy stage: the plane groups, then exactly plane_padding zero bytes.
+Status decode_planes(const DpqPayload& h, std::size_t header_bytes, Residuals& res) {
+  const bool with_colour = h.palette_count > 1;
+  std::array<std::vector<std::int32_t>*, k_stream_count> streams;
+  for (int s = 0; s < k_stream_count; ++s) streams[s] = &res.s[s];
+  std::size_t used = 0;
+  if (Status s = detail::decode_planes(h.body, h.count, plane_groups(with_colour), streams, used); !s) return s;
+  if (!with_colour) res.s[s_colour].assign(h.count, 0);
+  const std::size_t padding = plane_padding(h.count, header_bytes + used);
+  if (h.body.size() - used != padding ||
+      std::any_of(h.body.begin() + std::ptrdiff_t(used), h.body.end(), [](std::uint8_t b) { return b != 0; }))
+    return make_error(ErrorCode::corrupt, "dpq planes end after " + std::to_string(used) + " of " +
+                                              std::to_string(h.body.size()) + " bytes, not followed by " +
+                                              std::to_string(padding) + " zero bytes");
+  return {};
+}
+
 // Entropy stage: every stream holds exactly h.count values, and they use the whole body.
-Status decode_residuals(const DpqPayload& h, Residuals& res) {
+Status decode_residuals(const DpqPayload& h, std::size_t header_bytes, Residuals& res) {
+  if (h.entropy == k_entropy_planes) return decode_planes(h, header_bytes, res);
   const bool with_colour = h.palette_count > 1;
   detail::RangeDecoder rc(h.body);
   for (int s = 0; s < k_stream_count; ++s) {
@@ -878,7 +935,7 @@ Status decode_dpq(std::span<const std::uint8_t> payload, const DpqParams& params
   if (Status s = read_dpq_payload(payload, out.size(), h); !s) return s;
   if (h.count == 0) return {};
   Residuals res;
-  if (Status s = decode_residuals(h, res); !s) return s;
+  if (Status s = decode_residuals(h, payload.size() - h.body.size(), res); !s) return s;
   res.cu.assign(h.count, 0), res.cv.assign(h.count, 0);
   const Decoded d{out, res.cu, res.cv, h.stride, h.predictor, to_d(h.origin)};
   const Reconstructor rebuild{h, params, epsilon, delta, res};

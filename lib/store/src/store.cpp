@@ -54,15 +54,16 @@ const char* codec_name(Codec codec) {
   case Codec::dpq: return "dpq";
   case Codec::draco: return "draco";
   case Codec::meshopt: return "meshopt";
+  case Codec::dpq_fast: return "dpq-fast";
   }
   return "unknown";
 }
 
 Result<Codec> parse_codec(std::string_view name) {
-  for (Codec c : {Codec::raw, Codec::dpq, Codec::draco, Codec::meshopt})
+  for (Codec c : {Codec::raw, Codec::dpq, Codec::draco, Codec::meshopt, Codec::dpq_fast})
     if (name == codec_name(c)) return c;
   return make_error(ErrorCode::unknown_codec,
-                    "unknown codec '" + std::string(name) + "' (available: raw, dpq, draco, meshopt)");
+                    "unknown codec '" + std::string(name) + "' (available: raw, dpq, draco, meshopt, dpq-fast)");
 }
 
 Status validate_epsilon_delta(double epsilon, double delta) {
@@ -170,9 +171,9 @@ Result<std::vector<std::uint8_t>> serialize_store(const StoreContents& contents)
   w.put(checksum64(table));
   w.put_fixed_string(h.model_name, k_store_model_name_bytes);
   const DpqParams none{};
-  if (h.codec != Codec::dpq && !(h.dpq == none))
+  if (!codec_has_dpq_params(h.codec) && !(h.dpq == none))
     return make_error(ErrorCode::invalid_argument, "dpq parameters set for codec " + std::string(codec_name(h.codec)));
-  if (h.codec == Codec::dpq) {
+  if (codec_has_dpq_params(h.codec)) {
     if (Status s = validate_dpq_params(h.dpq); !s) return s.error();
   }
   w.put(h.dpq.position_step);
@@ -302,9 +303,9 @@ Result<HeaderParse> parse_header(std::span<const std::uint8_t> bytes, const std:
   if (r.failed()) return err(ErrorCode::corrupt, "header fields overrun the header");
   if (header_bytes != k_store_header_bytes || p.entry_bytes != store_chunk_entry_bytes(h.version_minor))
     return err(ErrorCode::corrupt, "unexpected header or chunk entry size");
-  if (codec > std::uint32_t(Codec::meshopt)) return err(ErrorCode::unknown_codec, "codec id " + std::to_string(codec));
+  if (codec > std::uint32_t(Codec::dpq_fast)) return err(ErrorCode::unknown_codec, "codec id " + std::to_string(codec));
   h.codec = Codec(codec);
-  if (h.codec == Codec::dpq) {
+  if (codec_has_dpq_params(h.codec)) {
     if (Status s = validate_dpq_params(h.dpq); !s) return err(s.error().code, "header: " + s.error().message);
   } else if (!(h.dpq == DpqParams{})) {
     return err(ErrorCode::corrupt, "codec parameters set for codec " + std::string(codec_name(h.codec)));

@@ -57,6 +57,16 @@
 //   the range-coded residual streams, to the end of the payload; a residual's
 //   context is the size of its predecessor's (and with a stride, of the one
 //   above it) in the same stream
+//
+// Payload format 4, the fast profile (codec dpq-fast: DpqProfile::fast): the
+// same header with format = 4 and entropy = 1, the same candidate choice,
+// quantization and prediction as format 3 (a chunk decodes to the very DPs
+// of its format 3 payload, so the error bounds are the same), and instead of
+// the range coder the residual streams as byte planes in zstd frames
+// (plane_coder.hpp in lib/codec/src): one frame of the eleven geometry
+// streams, then, with a palette of two or more colours, one of the colour
+// indices; then zero bytes up to the size that keeps the payload at most
+// k_dpq_max_dps_per_byte DPs a byte (store.hpp), exactly as many as that needs.
 #pragma once
 
 #include <dp/differential_point.hpp>
@@ -72,6 +82,15 @@ namespace dp {
 // The payload format written (3) and the older one still read (2).
 inline constexpr std::uint8_t k_dpq_format = 3;
 inline constexpr std::uint8_t k_dpq_format_exact = 2;
+// The fast profile's format: format 3's quantization and prediction, its
+// residual streams in zstd-compressed byte planes (entropy = 1) instead of
+// the range coder (entropy = 0).
+inline constexpr std::uint8_t k_dpq_format_fast = 4;
+inline constexpr std::uint8_t k_entropy_range = 0;
+inline constexpr std::uint8_t k_entropy_planes = 1;
+
+// compact: payload format 3 (the default, smallest); fast: format 4.
+enum class DpqProfile : std::uint8_t { compact = 0, fast = 1 };
 
 
 enum class DpqOrder : std::uint8_t { input = 0, morton = 1, chain = 2, best = 255 };
@@ -85,6 +104,7 @@ struct DpqEncodeOptions {
   // candidate is encoded and the smallest kept (several times slower, a few
   // per cent smaller: the reference that measures the estimate).
   bool exhaustive = false;
+  DpqProfile profile = DpqProfile::compact;
 };
 
 // Appends one payload to out. Fails on invalid parameters, non-finite DPs, a

@@ -86,7 +86,11 @@ enum class Codec : std::uint32_t {
   dpq = 1,     // quantized, predicted, range-coded (codec_dpq.hpp)
   draco = 2,   // baseline: Draco point cloud (codec_draco.hpp)
   meshopt = 3, // baseline: meshoptimizer vertex codec + filters, then zstd (codec_meshopt.hpp)
+  dpq_fast = 4, // dpq's fast profile: dpq's quantization and prediction, zstd byte planes (codec_dpq.hpp)
 };
+
+// Whether a codec's header carries dpq parameters (DpqParams): dpq and dpq_fast.
+inline bool codec_has_dpq_params(Codec codec) { return codec == Codec::dpq || codec == Codec::dpq_fast; }
 
 const char* codec_name(Codec codec);
 Result<Codec> parse_codec(std::string_view name);
