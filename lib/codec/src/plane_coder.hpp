@@ -8,8 +8,11 @@
 // the byte 255 and its excess (z - 255) as a LEB128 varint in the group's
 // escape area. Streams are compressed in groups (one zstd frame each, so that
 // streams with unlike statistics get their own Huffman tables):
-//   per group: u32 frame_bytes, then a zstd frame of the group's planes
-//   (count bytes per stream, in stream order) followed by its escapes.
+//   per group: u32 frame_bytes, then a zstd frame without its 4-byte magic
+//   number (frame_bytes long) of the group's planes (count bytes per stream,
+//   in stream order) followed by its escapes. A frame must hold its content
+//   size, at most 6 bytes a value (so a reader allocates no more than the
+//   DP count allows), and be exactly frame_bytes long.
 #pragma once
 
 #include <dp/error.hpp>
