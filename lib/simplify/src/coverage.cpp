@@ -18,8 +18,8 @@ namespace dp {
 
 namespace detail {
 
-// 16 rows of derivatives at a time (144 B a point): they are only needed
-// until the normal is taken, so the scratch stays a few MB at any grid
+// 16 rows of derivatives at a time (144 B a point; first derivatives only,
+// all a normal needs): they are only needed until the normal is taken, so the scratch stays a few MB at any grid
 // instead of 144 B per sample. The (u, v) of a cell centre is computed as
 // for_each_cell_centre computes it, so the points are sampling's own.
 Status sample_surface_rect(const Patch& patch, std::size_t n, bool flip, std::size_t r0, std::size_t r1,
@@ -35,7 +35,7 @@ Status sample_surface_rect(const Patch& patch, std::size_t n, bool flip, std::si
   std::vector<SurfaceDerivatives> derivs(std::min(r1 - r0, k_block_rows) * width);
   for (std::size_t b0 = 0; b0 < r1 - r0; b0 += k_block_rows) {
     const std::size_t rows = std::min(k_block_rows, r1 - r0 - b0);
-    evaluate_grid(patch, std::span<const double>(us).subspan(b0, rows), vs,
+    evaluate_grid_first(patch, std::span<const double>(us).subspan(b0, rows), vs,
                   std::span<SurfaceDerivatives>(derivs).first(rows * width));
     for (std::size_t i = 0; i < rows; ++i)
       for (std::size_t j = 0; j < width; ++j) {

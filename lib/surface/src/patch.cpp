@@ -263,8 +263,14 @@ SurfaceDerivatives evaluate(const Patch& patch, double u, double v) {
   return rational_derivatives(h, patch.rational);
 }
 
-void evaluate_grid(const Patch& patch, std::span<const double> us, std::span<const double> vs,
-                   std::span<SurfaceDerivatives> out) {
+namespace {
+
+// evaluate_grid, with the second derivatives (Order 2) or without (Order 1:
+// their sums are skipped, and what lands in puu, puv and pvv is meaningless). The sums kept are the same
+// operations in the same order either way, so p, pu and pv agree bit for bit.
+template <int Order>
+void evaluate_grid_to(const Patch& patch, std::span<const double> us, std::span<const double> vs,
+                      std::span<SurfaceDerivatives> out) {
   const int p = patch.degree_u, q = patch.degree_v;
   std::vector<BasisDerivs> bv(vs.size());
   for (std::size_t j = 0; j < vs.size(); ++j) {
@@ -280,14 +286,14 @@ void evaluate_grid(const Patch& patch, std::span<const double> us, std::span<con
     basis_derivs(p, patch.knots_u, find_span(p, patch.count_u, patch.knots_u, u), u, bu);
     std::fill(row0.begin(), row0.end(), glm::dvec4(0.0));
     std::fill(row1.begin(), row1.end(), glm::dvec4(0.0));
-    std::fill(row2.begin(), row2.end(), glm::dvec4(0.0));
+    if constexpr (Order == 2) std::fill(row2.begin(), row2.end(), glm::dvec4(0.0));
     for (int a = 0; a <= p; ++a) {
       const glm::dvec4* src = &patch.control[std::size_t(bu.span - p + a) * std::size_t(patch.count_v)];
       const double n0 = bu.ders[0][a], n1 = bu.ders[1][a], n2 = bu.ders[2][a];
       for (int c = 0; c < patch.count_v; ++c) {
         row0[std::size_t(c)] += n0 * src[c];
         row1[std::size_t(c)] += n1 * src[c];
-        row2[std::size_t(c)] += n2 * src[c];
+        if constexpr (Order == 2) row2[std::size_t(c)] += n2 * src[c];
       }
     }
     for (std::size_t j = 0; j < vs.size(); ++j) {
@@ -299,14 +305,28 @@ void evaluate_grid(const Patch& patch, std::span<const double> us, std::span<con
         const double m0 = b.ders[0][k], m1 = b.ders[1][k], m2 = b.ders[2][k];
         h[D00] += m0 * row0[c];
         h[D01] += m1 * row0[c];
-        h[D02] += m2 * row0[c];
         h[D10] += m0 * row1[c];
-        h[D11] += m1 * row1[c];
-        h[D20] += m0 * row2[c];
+        if constexpr (Order == 2) {
+          h[D02] += m2 * row0[c];
+          h[D11] += m1 * row1[c];
+          h[D20] += m0 * row2[c];
+        }
       }
       out[i * vs.size() + j] = rational_derivatives(h, patch.rational);
     }
   }
+}
+
+} // namespace
+
+void evaluate_grid(const Patch& patch, std::span<const double> us, std::span<const double> vs,
+                   std::span<SurfaceDerivatives> out) {
+  evaluate_grid_to<2>(patch, us, vs, out);
+}
+
+void evaluate_grid_first(const Patch& patch, std::span<const double> us, std::span<const double> vs,
+                         std::span<SurfaceDerivatives> out) {
+  evaluate_grid_to<1>(patch, us, vs, out);
 }
 
 } // namespace dp

@@ -66,6 +66,13 @@ SurfaceDerivatives evaluate(const Patch& patch, double u, double v);
 void evaluate_grid(const Patch& patch, std::span<const double> us, std::span<const double> vs,
                    std::span<SurfaceDerivatives> out);
 
+// evaluate_grid for position and first derivatives only (p, pu, pv, bit for
+// bit what evaluate_grid gives; puu, puv and pvv are not computed and hold
+// meaningless values), for
+// callers that need a point and its normal: about half the work.
+void evaluate_grid_first(const Patch& patch, std::span<const double> us, std::span<const double> vs,
+                         std::span<SurfaceDerivatives> out);
+
 // Visits the n x n cell centres of the patch's domain, u-major:
 // visit(i, j, u, v, derivatives) returns a Status, and the first error stops
 // the walk. Evaluates 16 rows at a time (evaluate_grid computes each point
