@@ -80,7 +80,7 @@ int main(int argc, char** argv) {
                  "simplification: true-surface witnesses per sampling cell along u and v")
       ->capture_default_str()->check(CLI::Range(1, 16));
   app.add_option("--max-neighbours", simplify_params.max_neighbours,
-                 "simplification: nearest survivors a DP may hand its witnesses to beyond its grid neighbours (more: fewer DPs, slower)")
+                 "simplification: neighbours a DP may inherit (more: fewer DPs, slower)")
       ->capture_default_str()->check(CLI::Range(8, 256));
   bool check = false;
   int holes_grid = 0;

@@ -112,10 +112,8 @@ TEST(Simplify, TeapotAcrossPatchBordersBeatsWithinPatches) {
   const Outcome across = run(teapot, 24, 0.0, true);
   const Outcome within = run(teapot, 24, 0.0, false);
   std::printf("across %zu, within %zu of %zu\n", across.kept.dps.size(), within.kept.dps.size(), across.sampled.dps.size());
-  // Measured 2342 across, 2454 within (of 18432; 2389 and 2648 with merged
-  // neighbour lists, which served within-patch runs worse): across keeps at
-  // most 96% of within.
-  EXPECT_LE(across.kept.dps.size() * 100, within.kept.dps.size() * 96);
+  // Measured 2389 across, 2648 within (of 18432): across keeps at most 95% of within.
+  EXPECT_LE(across.kept.dps.size() * 100, within.kept.dps.size() * 95);
   expect_no_holes(teapot, across, "teapot across");
   expect_no_holes(teapot, within, "teapot within");
 }

@@ -40,8 +40,6 @@ public:
     for (std::size_t i = heap_.size() / 2; i-- > 0;) sift_down(i);
   }
   bool empty() const { return heap_.empty(); }
-  // The key of the id pop() returns next; the heap must not be empty.
-  double top_key() const { return heap_[0].key; }
   std::uint32_t pop() {
     const std::uint32_t top = heap_[0].id;
     move(heap_.size() - 1, 0);

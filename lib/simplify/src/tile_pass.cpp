@@ -16,20 +16,6 @@
 namespace dp::detail {
 namespace {
 
-// Hash cells and reach a little larger than the distances they must hold, so
-// float rounding never leaves out a DP at exactly that distance.
-constexpr float k_cell_slack = 1.001f;
-// How far (in cells of the sampling grid) try_prune looks for a coverer
-// before it gathers every survivor in reach.
-constexpr int k_grid_rings = 3;
-// A coverer's normal must lie this much closer to a witness's than coverage
-// itself asks (CoverageTolerance::min_normal_cos) before it takes the
-// witness over: the margin keeps the surface around a witness inside the
-// rectangle and height bound, but not inside the normal bound, and a
-// survivor gathered from farther away than the old neighbour lists reached
-// can sit near that bound.
-constexpr float k_take_normal_slack = 0.1f;
-
 static_assert(std::is_trivially_default_constructible_v<Witness>, "WitnessLists leaves witnesses uninitialised");
 
 // Every witness in one flat array, each DP's owned witnesses a singly linked
@@ -126,22 +112,18 @@ public:
   TileSimplifier(const TileContext& ctx, const Tile& tile)
       : ctx_(ctx), tile_(tile), global_(tile_dp_ids(ctx.sampled, tile)), n_(std::uint32_t(global_.size())),
         nbrs_(n_, 2 * std::size_t(ctx.params.max_neighbours)),
-        owned_(n_, std::size_t(ctx.params.witness_density) * std::size_t(ctx.params.witness_density)), alive_(n_, 1) {
+        owned_(n_, std::size_t(ctx.params.witness_density) * std::size_t(ctx.params.witness_density)), alive_(n_, 1),
+        mark_(n_, 0) {
     dps_.reserve(n_);
     cov_.reserve(n_);
     for (std::uint32_t id : global_) {
       dps_.push_back(ctx.sampled.dps[id]);
       cov_.push_back(make_coverer(dps_.back(), ctx.tol));
-      pos_.push_back(dps_.back().position);
-      radius_.push_back(coverage_radius(dps_.back(), ctx.tol));
-      max_radius_ = std::max(max_radius_, radius_.back());
     }
     std::uint32_t first = 0;
     for (const TileBlock& b : tile.blocks) {
       block_first_.push_back(first);
       first += b.rows * b.cols;
-      patch_.insert(patch_.end(), std::size_t(b.rows) * b.cols, b.patch);
-      block_.insert(block_.end(), std::size_t(b.rows) * b.cols, std::uint32_t(block_first_.size() - 1));
     }
   }
 
@@ -206,21 +188,16 @@ public:
     std::vector<double> keys(n_);
     for (std::uint32_t p = 0; p < n_; ++p) keys[p] = redundancy(p);
     IndexedMaxHeap heap(keys);
-    nbrs_ = NeighbourTable(0, 0); // the lists only seed the keys and the initial owners
-    reach_.resize(n_);
-    for (std::uint32_t p = 0; p < n_; ++p) max_reach_ = std::max(max_reach_, reach_[p] = std::max(radius_[p], cell_radius_));
-    index_alive();
     std::vector<std::pair<std::uint32_t, std::uint32_t>> moves; // (new owner, witness)
     while (!heap.empty()) {
-      const double key = heap.top_key();
       const std::uint32_t p = heap.pop();
       if (!try_prune(p, moves)) continue; // kept for good: it never returns to the heap
       owned_.clear(p);
       for (auto [q, w] : moves) owned_.append(q, w);
       alive_[p] = 0;
       out.pruned.push_back(global_[p]);
-      pass_on_key(p, key, moves, heap);
-      if (--alive_count_ < alive_indexed_ / 2) index_alive();
+      inherit_neighbours(p, heap);
+      nbrs_.clear(p);
     }
     for (std::uint32_t p = 0; p < n_; ++p)
       if (alive_[p]) out.kept.push_back(global_[p]);
@@ -252,114 +229,49 @@ private:
     return false;
   }
 
-  // The surviving DPs indexed by position, in cells of the largest distance
-  // at which one can cover a witness of another (so the 27 cells around a DP
-  // hold every possible coverer of its witnesses). Rebuilt whenever half the
-  // DPs it holds have gone, so a query scans at most twice the survivors
-  // near it and the rebuilds cost O(n) in all.
-  void index_alive() {
-    alive_grid_ = SpatialHash(k_cell_slack * (max_reach_ + max_radius_));
-    alive_count_ = 0;
-    for (std::uint32_t q = 0; q < n_; ++q)
-      if (alive_[q]) alive_grid_.insert(pos_[q], q), ++alive_count_;
-    alive_grid_.build();
-    alive_indexed_ = alive_count_;
-  }
-
-  // Every surviving DP other than p that may cover a witness p owns, nearest
-  // first. p's witnesses lie within reach_[p] of it: a witness it covers
-  // within its coverage radius, one nothing covered at the start within its
-  // cell's radius.
-  void gather_candidates(std::uint32_t p) {
-    near_.clear();
-    const glm::vec3 x = pos_[p];
-    alive_grid_.any_near(x, [&](std::uint32_t q) {
-      if (q == p || !alive_[q] || (!params().across_patches && patch_[q] != patch_[p])) return false;
-      const glm::vec3 e = pos_[q] - x;
-      const float d2 = glm::dot(e, e), r = k_cell_slack * (reach_[p] + radius_[q]);
-      if (d2 <= r * r) near_.push_back(Neighbour{q, d2});
-      return false;
-    });
-    auto nearer = [](const Neighbour& a, const Neighbour& b) {
-      return a.distance2 < b.distance2 || (a.distance2 == b.distance2 && a.id < b.id);
-    };
-    const std::size_t keep = std::size_t(params().max_neighbours);
-    if (near_.size() > keep) {
-      std::nth_element(near_.begin(), near_.begin() + std::ptrdiff_t(keep), near_.end(), nearer);
-      near_.resize(keep);
-    }
-    std::sort(near_.begin(), near_.end(), nearer);
-  }
-
-  // May q take witness w over: it covers w, with w's normal well inside its normal bound.
-  bool takes(std::uint32_t q, const Witness& w) const {
-    const glm::vec3& n = w.sample.normal;
-    const float cos_normals = n.x * cov_[q].normal.x + n.y * cov_[q].normal.y + n.z * cov_[q].normal.z;
-    return cos_normals >= ctx_.tol.min_normal_cos + k_take_normal_slack && covers(cov_[q], w.sample, ctx_.tol, w.margin);
-  }
-
-  // The first surviving DP of p's block within k_grid_rings cells of p in
-  // the sampling grid, ring by ring outwards, that covers w: the nearest
-  // survivors in the grid are the likeliest coverers, and looking there
-  // first costs a few tests where gathering every survivor in reach costs
-  // a thousand. UINT32_MAX if none does.
-  std::uint32_t grid_coverer(std::uint32_t p, const Witness& w) const {
-    const std::uint32_t b = block_[p], cols = tile_.blocks[b].cols, rows = tile_.blocks[b].rows;
-    const std::uint32_t base = block_first_[b], i = (p - base) / cols, j = (p - base) % cols;
-    for (int r = 1; r <= k_grid_rings; ++r)
-      for (int di = -r; di <= r; ++di) {
-        const std::int64_t ii = std::int64_t(i) + di;
-        if (ii < 0 || ii >= rows) continue;
-        const int step = (di == -r || di == r) ? 1 : 2 * r; // the ring only: its rows' ends in between
-        for (int dj = -r; dj <= r; dj += step) {
-          const std::int64_t jj = std::int64_t(j) + dj;
-          if (jj < 0 || jj >= cols) continue;
-          const std::uint32_t q = base + std::uint32_t(ii) * cols + std::uint32_t(jj);
-          if (alive_[q] && takes(q, w)) return q;
-        }
-      }
-    return UINT32_MAX;
-  }
-
-  // A survivor other than p covering w: one near p in the grid, else the
-  // nearest of every survivor in reach (gathered once per call of try_prune,
-  // when first needed: the grid's misses are mostly DPs that stay).
-  std::uint32_t coverer(std::uint32_t p, const Witness& w, bool& gathered) {
-    if (const std::uint32_t q = grid_coverer(p, w); q != UINT32_MAX) return q;
-    if (!gathered) gather_candidates(p), gathered = true;
-    for (const Neighbour& q : near_)
-      if (takes(q.id, w)) return q.id;
-    return UINT32_MAX;
-  }
-
   bool try_prune(std::uint32_t p, std::vector<std::pair<std::uint32_t, std::uint32_t>>& moves) {
     moves.clear();
-    bool gathered = false;
     std::uint32_t last = UINT32_MAX; // neighbouring witnesses tend to share a coverer
     for (std::uint32_t k = owned_.head(p); k != WitnessLists::k_none; k = owned_.next(k)) {
       const Witness& w = owned_.at(k);
-      if (last == UINT32_MAX || !takes(last, w)) last = coverer(p, w, gathered);
+      if (last != UINT32_MAX && covers(cov_[last], w.sample, ctx_.tol, w.margin)) {
+        moves.emplace_back(last, k);
+        continue;
+      }
+      last = UINT32_MAX;
+      for (const Neighbour& q : nbrs_.of(p))
+        if (alive_[q.id] && covers(cov_[q.id], w.sample, ctx_.tol, w.margin)) {
+          last = q.id;
+          break;
+        }
       if (last == UINT32_MAX) return false;
       moves.emplace_back(last, k);
     }
     return true;
   }
 
-  // The DPs that took over p's witnesses now answer for its surface too, so
-  // they become less redundant: each one's key falls to p's key (minus its
-  // worst dissimilarity to its neighbourhood) less its dissimilarity to p,
-  // a bound on its dissimilarity to p's neighbourhood. This stands in for
-  // merging neighbour lists (which cost over half the pass) and keeps the
-  // effect that mattered: pruning spreads out instead of eating one region.
-  void pass_on_key(std::uint32_t p, double key, const std::vector<std::pair<std::uint32_t, std::uint32_t>>& moves,
-                   IndexedMaxHeap& heap) {
-    std::uint32_t previous = UINT32_MAX;
-    for (auto [q, w] : moves) {
-      if (q == previous) continue;
-      previous = q;
-      if (!heap.contains(q)) continue;
-      const double k = key - dissimilarity(dps_[q], dps_[p], ctx_.k0);
-      if (k < heap.key(q)) heap.update(q, k);
+  // p's neighbours take over its neighbour list. A neighbour's redundancy
+  // can only fall by what it gains (its key becomes the smaller of the old key
+  // and minus its largest dissimilarity to a new neighbour), which costs O(K)
+  // instead of re-keying over the whole list.
+  void inherit_neighbours(std::uint32_t p, IndexedMaxHeap& heap) {
+    auto is_alive = [&](std::uint32_t r) { return alive_[r] != 0; };
+    for (const Neighbour& nq : nbrs_.of(p)) {
+      const std::uint32_t q = nq.id;
+      if (!alive_[q]) continue;
+      ++stamp_;
+      mark_[q] = stamp_;
+      for (const Neighbour& r : nbrs_.of(q)) mark_[r.id] = stamp_;
+      double gained = 0.0;
+      for (const Neighbour& r : nbrs_.of(p))
+        if (alive_[r.id] && mark_[r.id] != stamp_) {
+          link(q, r.id);
+          mark_[r.id] = stamp_;
+          gained = std::max(gained, dissimilarity(dps_[q], dps_[r.id], ctx_.k0));
+        }
+      if (nbrs_.of(q).size() > std::size_t(params().max_neighbours))
+        nbrs_.trim(q, is_alive, std::size_t(params().max_neighbours));
+      if (gained > 0.0 && heap.contains(q) && -gained < heap.key(q)) heap.update(q, -gained);
     }
   }
 
@@ -428,15 +340,8 @@ private:
   NeighbourTable nbrs_;
   WitnessLists owned_;
   std::vector<std::uint8_t> alive_;
-  std::vector<glm::vec3> pos_;        // the DPs' positions, by local id
-  std::vector<float> radius_;         // coverage_radius of each
-  std::vector<float> reach_;          // how far from it a witness it owns may lie
-  std::vector<std::uint32_t> patch_;  // the patch of each
-  std::vector<std::uint32_t> block_;  // the tile block of each
-  float max_radius_ = 0.0f, max_reach_ = 0.0f;
-  SpatialHash alive_grid_{1.0f};      // the survivors (index_alive)
-  std::uint32_t alive_count_ = 0, alive_indexed_ = 0;
-  std::vector<Neighbour> near_;       // try_prune's candidates
+  std::vector<std::uint32_t> mark_; // mark_[r] == stamp_: r is in the list being merged
+  std::uint32_t stamp_ = 0;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> orphans_moved_; // (new owner, witness)
   std::uint64_t uncovered_ = 0;
   float cell_radius_ = 0.0f;

@@ -7,13 +7,10 @@
 // popped from a max-heap on a redundancy factor (how closely a DP resembles
 // its neighbours in curvature values, principal directions and normal); a
 // popped DP is pruned only if every witness it owns is covered (coverage.hpp)
-// by another surviving DP, which then owns it; otherwise it is kept for good.
-// The starting keys come from the 8-neighbourhood in the patch grid plus the
-// nearest DPs of adjacent patches along patch borders. A coverer is looked
-// for among the survivors within 3 grid cells of the popped DP, then among
-// the max_neighbours survivors nearest to it in space; the DPs that take
-// over a pruned DP's witnesses take a lower key (docs/simplification.md).
-// So no witness is ever left uncovered.
+// by a surviving neighbour, which then owns it; otherwise it is kept for good.
+// Neighbours start as the 8-neighbourhood in the patch grid plus the nearest
+// DPs of adjacent patches along patch borders, and a pruned DP's neighbours
+// inherit its neighbour list. So no witness is ever left uncovered.
 #pragma once
 
 #include <dp/coverage.hpp>
@@ -30,7 +27,7 @@ namespace dp {
 struct SimplifyParams {
   int witness_density = 4;     // witnesses per sampling cell along u and along v
   bool across_patches = true;  // may a DP of one patch cover another patch's surface
-  int max_neighbours = 16;     // nearest survivors tried as coverers past the grid neighbours; cap on the starting lists
+  int max_neighbours = 16;     // cap on a DP's (inherited) neighbour list, nearest kept
   // Coverage kept in reserve for the codec that stores the result (see
   // CoverageTolerance): the defaults absorb dpq's bounds (position 1e-5 of the
   // diagonal, frame 0.25 degree, curvature 1%), so a dpq store has no holes either.
