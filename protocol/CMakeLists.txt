@@ -6,6 +6,7 @@ add_library(dp::protocol ALIAS dp_protocol)
 set_target_properties(dp_protocol PROPERTIES EXPORT_NAME protocol)
 target_include_directories(dp_protocol PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(dp_protocol PUBLIC dp_store)
+# zstd for PackedModelInfo (protocol 4.2).
+target_link_libraries(dp_protocol PUBLIC dp_store PRIVATE zstd::libzstd_shared)
 dp_install(dp_protocol)
 install(DIRECTORY include/dp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

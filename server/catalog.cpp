@@ -48,14 +48,17 @@ Status Catalog::add(std::string path, Store store) {
   if (entries_.count(name))
     return make_error(ErrorCode::invalid_argument,
                       path + ": model '" + name + "' is already served from " + entries_.at(name)->path);
-  auto entry = std::make_unique<CatalogEntry>(CatalogEntry{std::move(path), std::move(store), {}, {}, {}});
+  auto entry = std::make_unique<CatalogEntry>(CatalogEntry{std::move(path), std::move(store), {}, {}, {}, {}});
   const StoreView& v = entry->store.view();
   entry->chunk_state = std::make_unique<std::atomic<std::uint8_t>[]>(v.chunks().size()); // value-initialised: 0
   std::uint64_t payload_bytes = 0;
   for (const ChunkInfo& c : v.chunks()) payload_bytes += c.payload_bytes;
   entry->summary = {name, std::uint32_t(v.header().codec), v.header().dp_count, v.header().chunk_count,
                     payload_bytes};
-  entry->model_info_frame = std::make_shared<const std::vector<std::uint8_t>>(protocol::encode(model_info_of(v)));
+  protocol::ModelInfo info = model_info_of(v);
+  entry->model_info_frame = std::make_shared<const std::vector<std::uint8_t>>(protocol::encode(info));
+  entry->model_info_packed_frame =
+      std::make_shared<const std::vector<std::uint8_t>>(protocol::encode(protocol::PackedModelInfo{std::move(info)}));
   entries_.emplace(name, std::move(entry));
   return {};
 }

@@ -22,6 +22,7 @@ struct CatalogEntry {
   protocol::ModelSummary summary;
   // The ModelInfo frame, encoded once for every session that opens the model.
   std::shared_ptr<const std::vector<std::uint8_t>> model_info_frame;
+  std::shared_ptr<const std::vector<std::uint8_t>> model_info_packed_frame; // PackedModelInfo (protocol 4.2)
 
   std::span<const ChunkInfo> chunks() const { return store.view().chunks(); }
   std::span<const std::uint8_t> payload(std::uint32_t chunk) const { return store.view().payload(chunk); }

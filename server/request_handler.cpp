@@ -38,6 +38,7 @@ void RequestHandler::hello(Session& session, const Hello& hello, Reply& reply) c
   // Pieces sized so that a whole Chunk frame fits the client's cap.
   session.piece_bytes = std::min<std::uint32_t>(limits_.max_piece_bytes,
                                                 hello.max_frame_bytes - std::uint32_t(k_chunk_fields_bytes));
+  session.client_minor = hello.version_minor;
   session.phase = Phase::ready;
   reply.frames.push_back(make_frame(Welcome{k_protocol_major, std::min(hello.version_minor, k_protocol_minor),
                                             limits_.max_frame_bytes, session.piece_bytes, "dpserve"}));
@@ -55,7 +56,9 @@ void RequestHandler::open_model(Session& session, const OpenModel& open, Reply& 
   session.scheduler->mark_held(open.held_chunks);
   session.view_done_due.reset();
   session.phase = Phase::open;
-  reply.frames.push_back(entry->model_info_frame);
+  // A 4.2 client reads the compressed table; an older one the plain ModelInfo.
+  reply.frames.push_back(session.client_minor >= k_packed_model_info_minor ? entry->model_info_packed_frame
+                                                                          : entry->model_info_frame);
 }
 
 void RequestHandler::handle(Session& session, const Message& message, Reply& reply) const {

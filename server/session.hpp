@@ -21,6 +21,7 @@ struct Session {
   const CatalogEntry* model = nullptr;
   std::optional<ChunkScheduler> scheduler;
   std::uint32_t piece_bytes = 0; // negotiated in Hello: fits the client's frame cap
+  std::uint16_t client_minor = 0; // the protocol minor version of the client's Hello
   // The latest View's sequence while its ViewDone is still to be sent.
   std::optional<std::uint32_t> view_done_due;
   std::uint64_t chunks_sent = 0, bytes_sent = 0, bytes_received = 0;

@@ -22,6 +22,7 @@ const char* message_type_name(MessageType type) {
   case MessageType::bye: return "bye";
   case MessageType::view_done: return "view_done";
   case MessageType::dropped: return "dropped";
+  case MessageType::model_info_packed: return "model_info_packed";
   }
   return "unknown";
 }

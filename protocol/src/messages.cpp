@@ -1,3 +1,5 @@
+#include "model_info_packing.hpp"
+
 #include <dp/bytes.hpp>
 #include <dp/protocol/messages.hpp>
 
@@ -12,7 +14,7 @@
 namespace dp::protocol {
 namespace {
 
-constexpr std::size_t k_chunk_entry_wire_bytes = 4 + 4 + 4 + 6 * 4 + 4 * 4 + 8 + 8 + 2 + 2 + 4 + 4 + 4 + 8 + 8;
+using detail::k_chunk_entry_wire_bytes;
 
 // Writes a payload; strings longer than their limit are cut (encoders never
 // produce what decoders refuse).
@@ -177,6 +179,12 @@ void encode_payload(const ModelInfo& m, PayloadWriter& w) {
         },
         c);
 }
+void encode_payload(const PackedModelInfo& m, PayloadWriter& w) {
+  std::vector<std::uint8_t> raw;
+  PayloadWriter rw(raw);
+  encode_payload(m.info, rw);
+  w.put_bytes(detail::pack_model_info(raw, std::uint32_t(m.info.chunks.size())));
+}
 void encode_payload(const View& m, PayloadWriter& w) {
   w.put(m.sequence);
   w.put(m.flags);
@@ -316,6 +324,16 @@ Result<Message> decode_model_info(PayloadReader& r) {
     r.fail(ErrorCode::corrupt, "dp_count", std::to_string(h.dp_count) + " disagrees with the chunks' " +
                                                std::to_string(dp_total));
   return r.finish(std::move(m));
+}
+
+// Unpacked, then checked field by field as a ModelInfo is.
+Result<Message> decode_model_info_packed(std::span<const std::uint8_t> payload) {
+  Result<std::vector<std::uint8_t>> raw = detail::unpack_model_info(payload);
+  if (!raw) return raw.error();
+  PayloadReader r(raw.value(), MessageType::model_info_packed);
+  Result<Message> info = decode_model_info(r);
+  if (!info) return info.error();
+  return Message(PackedModelInfo{std::get<ModelInfo>(std::move(info.value()))});
 }
 
 Result<Message> decode_view(PayloadReader& r) {
@@ -509,6 +527,7 @@ Result<Message> decode_message(const FrameView& frame) {
   case MessageType::bye: return decode_bye(r);
   case MessageType::view_done: return decode_view_done(r);
   case MessageType::dropped: return decode_dropped(r);
+  case MessageType::model_info_packed: return decode_model_info_packed(frame.payload);
   }
   return make_error(ErrorCode::unknown_type, "unknown message type " + std::to_string(int(frame.type)));
 }

@@ -4,6 +4,9 @@
 // sanitizer reports and a failed round trip are findings. Random bytes rarely
 // carry a valid frame checksum, so the input is also decoded as a bare
 // payload (first byte: the message type) to reach every message decoder.
+// A PackedModelInfo's zstd frame is not canonical (another encoder's frame
+// may hold the same table), so for it the decoded message must survive
+// encode -> decode instead.
 #include <dp/protocol/frame.hpp>
 #include <dp/protocol/messages.hpp>
 
@@ -11,14 +14,27 @@
 #include <cstdint>
 #include <cstring>
 #include <span>
+#include <variant>
 
 namespace {
 
 constexpr std::uint32_t k_cap = 1u << 16;
 
+// Whether a decoded message is a PackedModelInfo that decodes again, from its
+// own encoding, to itself (a failure traps).
+bool packed_round_trip(const dp::protocol::Message& message) {
+  if (!std::holds_alternative<dp::protocol::PackedModelInfo>(message)) return false;
+  const std::vector<std::uint8_t> again = dp::protocol::encode(message);
+  dp::Result<dp::protocol::FrameView> frame = dp::protocol::decode_frame(again, dp::protocol::k_min_frame_cap << 12);
+  if (!frame) __builtin_trap();
+  dp::Result<dp::protocol::Message> back = dp::protocol::decode_message(frame.value());
+  if (!back || !(back.value() == message)) __builtin_trap();
+  return true;
+}
+
 void check_round_trip(const dp::protocol::FrameView& frame, std::span<const std::uint8_t> frame_bytes) {
   dp::Result<dp::protocol::Message> message = dp::protocol::decode_message(frame);
-  if (!message) return;
+  if (!message || packed_round_trip(message.value())) return;
   const std::vector<std::uint8_t> again = dp::protocol::encode(message.value());
   if (again.size() != frame_bytes.size() || !std::equal(again.begin(), again.end(), frame_bytes.begin()))
     __builtin_trap();
@@ -32,7 +48,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     dp::protocol::FrameView bare;
     bare.type = dp::protocol::MessageType(data[0] % (dp::protocol::k_max_message_type + 1));
     bare.payload = input.subspan(1);
-    if (dp::Result<dp::protocol::Message> message = dp::protocol::decode_message(bare)) {
+    dp::Result<dp::protocol::Message> message = dp::protocol::decode_message(bare);
+    if (message && !packed_round_trip(message.value())) {
       const std::vector<std::uint8_t> again = dp::protocol::encode(message.value());
       const std::span<const std::uint8_t> payload =
           std::span(again).subspan(dp::protocol::k_frame_header_bytes, again.size() - dp::protocol::k_frame_overhead_bytes);

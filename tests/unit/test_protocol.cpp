@@ -85,6 +85,7 @@ std::vector<Message> one_of_each(const std::vector<std::uint8_t>& piece) {
       Bye{"done"},
       ViewDone{7, 31},
       Dropped{{9, 4, 12}},
+      PackedModelInfo{sample_model_info()},
   };
 }
 
@@ -296,6 +297,65 @@ TEST(Protocol, HugeListCountIsTruncatedWithoutAllocating) {
   n = 0x7fffffffu;
   std::memcpy(payload.data() + count_at, &n, 4);
   EXPECT_EQ(decode_error_code(frame_of(MessageType::model_info, payload)), ErrorCode::truncated);
+}
+
+// A table of many nodes, as a hierarchy's: ids counting up, a few levels.
+ModelInfo many_node_model_info(std::uint32_t n) {
+  ModelInfo m = sample_model_info();
+  m.chunks.clear();
+  m.header.dp_count = 0;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    ChunkInfo c;
+    c.chunk_id = i;
+    c.patch_id = i % 32;
+    c.dp_count = 4000 + rng() % 4000;
+    c.bounds_min = {u(rng) - 2.0f, u(rng) - 2.0f, u(rng) - 2.0f};
+    c.bounds_max = c.bounds_min + glm::vec3(1.0f);
+    c.cone_axis = {0.0f, 0.6f, 0.8f};
+    c.cone_cos = u(rng) * 0.5f;
+    c.payload_bytes = c.dp_count * k_raw_dp_bytes;
+    c.checksum = (std::uint64_t(rng()) << 32) | rng();
+    m.header.dp_count += c.dp_count;
+    m.chunks.push_back(c);
+  }
+  m.header.chunk_count = n;
+  return m;
+}
+
+TEST(Protocol, PackedModelInfoDecodesToTheSameTableInFewerBytes) {
+  const ModelInfo info = many_node_model_info(300);
+  const std::vector<std::uint8_t> plain = encode(info), packed = encode(PackedModelInfo{info});
+  Result<Message> back = decode_bytes(packed);
+  ASSERT_TRUE(back.ok()) << back.error().describe();
+  EXPECT_TRUE(std::get<PackedModelInfo>(back.value()).info == info);
+  // Random bounds and checksums keep most of their bytes; ids, counts and
+  // the per-level fields do not.
+  EXPECT_LT(packed.size(), plain.size() * 3 / 4) << packed.size() << " of " << plain.size();
+}
+
+TEST(Protocol, PackedModelInfoDamageIsNamed) {
+  const std::vector<std::uint8_t> frame = encode(PackedModelInfo{many_node_model_info(40)});
+  const std::span<const std::uint8_t> payload = payload_of(frame);
+  auto with = [&](std::size_t at, std::uint32_t value) {
+    std::vector<std::uint8_t> p(payload.begin(), payload.end());
+    std::memcpy(p.data() + at, &value, 4);
+    return decode_error_code(frame_of(MessageType::model_info_packed, p));
+  };
+  EXPECT_EQ(decode_error_code(frame_of(MessageType::model_info_packed, payload.first(7))), ErrorCode::truncated);
+  EXPECT_EQ(with(0, 0xffffffffu), ErrorCode::too_large); // refused before allocating 4 GB
+  EXPECT_EQ(with(4, k_store_max_chunks + 1), ErrorCode::too_large);
+  std::uint32_t raw = 0;
+  std::memcpy(&raw, payload.data(), 4);
+  EXPECT_EQ(with(0, raw + 1), ErrorCode::corrupt); // the zstd frame says otherwise
+  EXPECT_EQ(with(4, 400), ErrorCode::corrupt);     // more entries than the bytes hold
+  EXPECT_NE(with(4, 41), ErrorCode::ok);           // entries misaligned: some field is out of range
+  std::vector<std::uint8_t> cut(payload.begin(), payload.end() - 5);
+  EXPECT_EQ(decode_error_code(frame_of(MessageType::model_info_packed, cut)), ErrorCode::corrupt);
+  std::vector<std::uint8_t> flipped(payload.begin(), payload.end());
+  flipped[flipped.size() / 2] ^= 0x40;
+  EXPECT_EQ(decode_error_code(frame_of(MessageType::model_info_packed, flipped)), ErrorCode::corrupt);
 }
 
 TEST(Protocol, ViewFieldsOutOfRangeAreNamed) {

@@ -187,6 +187,7 @@ struct Receiver::Impl {
       return send(OpenModel{options.model, std::move(held_ids)});
     }
     if (const auto* info = std::get_if<ModelInfo>(&message)) return on_model_info(*info);
+    if (const auto* packed = std::get_if<PackedModelInfo>(&message)) return on_model_info(packed->info);
     if (const auto* done = std::get_if<ViewDone>(&message)) {
       // Recorded once the view's chunks still on the pool are decoded and queued.
       views_waiting.push_back({done->sequence, 0, 0, 0});

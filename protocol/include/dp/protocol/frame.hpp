@@ -42,8 +42,9 @@ enum class MessageType : std::uint8_t {
   bye = 11,
   view_done = 12,
   dropped = 13, // protocol 3.1
+  model_info_packed = 14, // protocol 4.2
 };
-inline constexpr std::uint8_t k_max_message_type = 13;
+inline constexpr std::uint8_t k_max_message_type = 14;
 
 // "chunk", "view", ...; "unknown" for a value outside the enum.
 const char* message_type_name(MessageType type);

@@ -1,4 +1,4 @@
-// The dpstream wire messages (protocol 4.1) and their payload encodings.
+// The dpstream wire messages (protocol 4.2) and their payload encodings.
 // 2.0 added the store origin to ModelInfo (a 1.x peer would misread it, hence
 // the major bump) and says the View camera is in the model's frame; 3.0 the
 // node hierarchy's fields in ModelInfo; 4.0 the access token in Hello (a 3.x
@@ -6,7 +6,8 @@
 // bytes after the last field; from 4.0 on a Hello of another major version is
 // read up to its agent, so later versions get unsupported_version); 4.1 the
 // Dropped message (a client sends it only to a server whose Welcome says
-// minor >= 1).
+// minor >= 1); 4.2 PackedModelInfo, the ModelInfo compressed (a server sends
+// it instead of ModelInfo only to a client whose Hello says minor >= 2).
 // Pure functions: encode() builds a whole frame, decode_message() checks every
 // field of a frame's payload and names what is wrong.
 //
@@ -15,7 +16,8 @@
 //                       a server with an access token answers nothing else
 //                       (no model name, no ModelInfo) until a Hello carries it
 //   ListModels       -> ModelList
-//   OpenModel        -> ModelInfo (the chunk table, no payloads), or Error(unknown_model)
+//   OpenModel        -> ModelInfo (the chunk table, no payloads), or PackedModelInfo
+//                       (4.2, the same compressed), or Error(unknown_model)
 //   View             -> Chunk pieces in dp::select_nodes' fetch order (coarse to
 //                       fine) at the View's error budget; ViewDone when every node
 //                       of that fetch set has been sent (or was held already)
@@ -45,8 +47,9 @@
 namespace dp::protocol {
 
 inline constexpr std::uint16_t k_protocol_major = 4;
-inline constexpr std::uint16_t k_protocol_minor = 1;
+inline constexpr std::uint16_t k_protocol_minor = 2;
 inline constexpr std::uint16_t k_dropped_minor = 1; // the first minor version with Dropped
+inline constexpr std::uint16_t k_packed_model_info_minor = 2; // the first with PackedModelInfo
 inline constexpr std::size_t k_max_text_bytes = 1024;       // agent names, error texts, reasons
 inline constexpr std::uint32_t k_min_frame_cap = 4096;      // the least max_frame_bytes a peer may announce
 inline constexpr std::uint32_t k_max_viewport_pixels = 65536; // per side
@@ -107,6 +110,20 @@ struct ModelInfo {
   std::vector<ChunkInfo> chunks;
 };
 bool operator==(const ModelInfo& a, const ModelInfo& b);
+
+// A ModelInfo in about a third of the bytes (protocol 4.2; the node table is
+// most of a far view's bytes). Lossless: it decodes to the same ModelInfo.
+// Payload: u32 raw_bytes (the ModelInfo payload's length), u32 chunk count n,
+// then one zstd frame of the ModelInfo payload with its n chunk entries
+// stored field byte by field byte (all entries' first bytes, then all their
+// second bytes, ...), which puts alike bytes together (ids that count up,
+// float exponents, per-level epsilon and delta) for zstd to find. The
+// decoder refuses raw_bytes over 1024 x the frame's bytes + 64 KiB before it
+// allocates, and then checks the ModelInfo as ModelInfo's own decoder does.
+struct PackedModelInfo {
+  ModelInfo info;
+  friend bool operator==(const PackedModelInfo&, const PackedModelInfo&) = default;
+};
 
 enum ViewFlags : std::uint32_t {
   // After the chunks the view needs, send the rest (culled ones), nearest first.
@@ -183,7 +200,7 @@ struct Dropped {
 };
 
 using Message = std::variant<Hello, Welcome, ListModels, ModelList, OpenModel, ModelInfo, View, Chunk, Cancel,
-                             ErrorMessage, Bye, ViewDone, Dropped>;
+                             ErrorMessage, Bye, ViewDone, Dropped, PackedModelInfo>;
 
 MessageType message_type(const Message& message);
 
