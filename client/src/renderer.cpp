@@ -447,7 +447,9 @@ void GlRenderer::draw_chunks(GLuint vao, bool splats, const Camera& camera, Fram
       ++stats.chunks_outside_frustum;
       continue;
     }
-    if (cone_faces_away(lo, hi, c.cone_axis, c.cone_cos, camera.eye)) {
+    // A drawn cut (set_drawn) holds facing-away nodes on purpose: the back of
+    // an open surface shows through its openings (lod_select.hpp).
+    if (draw_all_ && cone_faces_away(lo, hi, c.cone_axis, c.cone_cos, camera.eye)) {
       ++stats.chunks_facing_away;
       continue;
     }

@@ -62,15 +62,13 @@ TEST(ChunkScheduler, FrustumCullsAndNearestFirst) {
   EXPECT_EQ(s.needed_remaining(), 0u);
 }
 
-TEST(ChunkScheduler, FacingAwayIsCulledUnlessPrefetching) {
+TEST(ChunkScheduler, FacingAwayIsSentToo) {
   const auto chunks = row_of_chunks(3);
   ChunkScheduler s(chunks);
-  // From behind (+y), every chunk's normals face away.
+  // From behind (+y), every chunk's normals face away; the back of an open
+  // surface shows (lod_select.hpp), so the chunks in the frustum are needed.
   s.set_view(looking_at({4.0, 30.0, 0.5}, {4.0, 0.0, 0.5}));
-  EXPECT_EQ(s.needed_remaining(), 0u);
-  EXPECT_FALSE(s.next().has_value());
-  s.set_view(looking_at({4.0, 30.0, 0.5}, {4.0, 0.0, 0.5}, protocol::k_view_prefetch));
-  EXPECT_EQ(s.needed_remaining(), 0u);
+  EXPECT_EQ(s.needed_remaining(), 3u);
   EXPECT_EQ(drain(s).size(), 3u);
   EXPECT_TRUE(s.all_handed_out());
 }

@@ -102,11 +102,12 @@ TEST(CutDraw, HeldDescendantsStandInAfterZoomingOut) {
   d = draw_set(n, k_root, held_of({3, 4, 5}), c);
   EXPECT_TRUE(d.nodes.empty());
   EXPECT_FALSE(d.whole);
-  // ... unless that leaf faces away: then nothing is needed there.
+  // ... even when that leaf faces away: the back of an open surface shows
+  // through its openings (lod_select.hpp), so it is needed too.
   const auto away = tree(true);
   d = draw_set(away, k_root, held_of({3, 4, 5}), c);
-  EXPECT_EQ(sorted(d.nodes), (std::vector<std::uint32_t>{3, 4, 5}));
-  EXPECT_TRUE(d.whole);
+  EXPECT_TRUE(d.nodes.empty());
+  EXPECT_FALSE(d.whole);
   // Once the root arrives it is drawn alone.
   d = draw_set(n, k_root, held_of({0, 3, 4, 5, 6}), c);
   EXPECT_EQ(d.nodes, (std::vector<std::uint32_t>{0}));

@@ -1,7 +1,8 @@
 // The selection of a hierarchy's cut (lod_select.hpp): a far camera draws
 // the root level only; a close-up draws fine nodes in view and nothing behind
-// the camera or facing away; every root-to-leaf path crosses the cut once
-// unless culled; the budget holds; coarse comes before fine in the fetch order.
+// the camera; nodes facing away stay in the cut unrefined and come last (the
+// back of an open surface shows through its openings); every root-to-leaf
+// path crosses the cut once unless outside the frustum; the budget holds; coarse comes before fine in the fetch order.
 #include <dp/hierarchy.hpp>
 #include <dp/lod_select.hpp>
 #include <dp/model_builder.hpp>
@@ -54,8 +55,11 @@ Camera view(const char* name, double distance_fraction = 1.0) {
 }
 
 bool culled(const ChunkInfo& c, const Camera& camera) {
-  return box_outside_frustum(make_frustum(camera), glm::dvec3(c.bounds_min), glm::dvec3(c.bounds_max)) ||
-         cone_faces_away(glm::dvec3(c.bounds_min), glm::dvec3(c.bounds_max), glm::dvec3(c.cone_axis), c.cone_cos,
+  return box_outside_frustum(make_frustum(camera), glm::dvec3(c.bounds_min), glm::dvec3(c.bounds_max));
+}
+
+bool faces_away(const ChunkInfo& c, const Camera& camera) {
+  return cone_faces_away(glm::dvec3(c.bounds_min), glm::dvec3(c.bounds_max), glm::dvec3(c.cone_axis), c.cone_cos,
                          camera.eye);
 }
 
@@ -92,7 +96,7 @@ TEST(LodSelect, FarCameraSelectsTheRootLevelOnly) {
   expect_cover(s, far);
 }
 
-TEST(LodSelect, CloseUpSelectsFineNodesInViewAndNothingBehindOrFacingAway) {
+TEST(LodSelect, CloseUpSelectsFineNodesInViewAndNothingBehind) {
   const auto& n = teapot_nodes();
   const Camera close = view("front", 0.2);
   const Selection s = select_nodes(n, close, 600, {});
@@ -117,6 +121,31 @@ TEST(LodSelect, CloseUpSelectsFineNodesInViewAndNothingBehindOrFacingAway) {
   for (std::uint32_t i : s.cut) leaves_in_cut += n[i].level + 1u == levels(n);
   EXPECT_LT(leaves_in_cut, leaves.end - leaves.first);
   expect_cover(s, close);
+}
+
+TEST(LodSelect, NodesFacingAwayStayInTheCutUnrefinedAndComeLast) {
+  const auto& n = teapot_nodes();
+  for (const char* name : {"front", "three-quarter", "left"}) {
+    const Camera c = view(name, 0.5);
+    const Selection s = select_nodes(n, c, 600, {});
+    std::vector<int> at(n.size(), -1);
+    for (std::size_t k = 0; k < s.fetch.size(); ++k) at[s.fetch[k]] = int(k);
+    int first_away = int(s.fetch.size()), last_facing = -1, away = 0;
+    for (std::uint32_t i : s.fetch) {
+      if (faces_away(n[i], c)) {
+        first_away = std::min(first_away, at[i]);
+        // Never below a node that faces away: such a node is not refined.
+        if (n[i].parent != k_no_parent) {
+          EXPECT_FALSE(faces_away(n[n[i].parent], c)) << name << " node " << i;
+        }
+      } else {
+        last_facing = std::max(last_facing, at[i]);
+      }
+    }
+    for (std::uint32_t i : s.cut) away += faces_away(n[i], c);
+    EXPECT_GT(away, 0) << name << ": a view of a whole teapot has nodes on its far side";
+    EXPECT_LT(last_facing, first_away) << name << ": nodes facing away are fetched last";
+  }
 }
 
 TEST(LodSelect, CutCoversEveryRegionFromEveryView) {

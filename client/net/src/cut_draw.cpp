@@ -19,7 +19,7 @@ struct Walk {
     if (n.child_count == 0) return false;
     const std::size_t mark = out.nodes.size();
     for (std::uint32_t k = n.first_child; k < n.first_child + n.child_count; ++k) {
-      if (!node_visible(nodes[k], camera)) continue;
+      if (!node_in_frustum(nodes[k], camera)) continue; // facing away is in the cut too (lod_select.hpp)
       if (held[k]) out.nodes.push_back(k);
       else if (!cover_below(k)) {
         out.nodes.resize(mark);

@@ -42,6 +42,9 @@ public:
         forward_(glm::normalize(camera.target - camera.eye)) {}
 
   bool visible(const ChunkInfo& c) const { return visible_in(c, frustum_, camera_); }
+  bool in_frustum(const ChunkInfo& c) const {
+    return !box_outside_frustum(frustum_, glm::dvec3(c.bounds_min), glm::dvec3(c.bounds_max));
+  }
   Ranked rank(std::uint32_t i) const {
     const ChunkInfo& c = nodes_[i];
     const glm::dvec3 to = 0.5 * (glm::dvec3(c.bounds_min) + glm::dvec3(c.bounds_max)) - camera_.eye;
@@ -64,6 +67,10 @@ bool over(std::uint64_t value, std::uint64_t limit) { return limit > 0 && value 
 
 bool node_visible(const ChunkInfo& node, const Camera& camera) { return visible_in(node, make_frustum(camera), camera); }
 
+bool node_in_frustum(const ChunkInfo& node, const Camera& camera) {
+  return !box_outside_frustum(make_frustum(camera), glm::dvec3(node.bounds_min), glm::dvec3(node.bounds_max));
+}
+
 double projected_error_pixels(const ChunkInfo& node, const Camera& camera, double viewport_height) {
   if (!(node.geometric_error > 0.0f)) return 0.0;
   // An eye inside the box counts as at the near plane: finite, and larger
@@ -77,17 +84,26 @@ Selection select_nodes(std::span<const ChunkInfo> nodes, const Camera& camera, d
                        const SelectionParams& params) {
   const Selector s(nodes, camera, viewport_height);
   Selection out;
-  std::vector<Ranked> heap, kept; // heap: still to consider; kept: final members of the cut
+  // heap: still to consider; kept: final members of the cut; back: members
+  // facing away, fetched after everything else.
+  std::vector<Ranked> heap, kept, back;
   const auto heap_order = [](const Ranked& a, const Ranked& b) { return before(b, a); };
-  std::vector<std::uint32_t> roots;
-  for (std::uint32_t i = 0; i < nodes.size() && nodes[i].level == 0; ++i)
-    if (s.visible(nodes[i])) heap.push_back(s.rank(i));
+  // A node in the frustum but facing away stays in the cut unrefined: the
+  // back of an open surface shows through its openings (a teapot's rim, its
+  // spout), and dropping it leaves holes there; elsewhere it is hidden.
+  const auto add = [&](std::uint32_t i, std::vector<Ranked>& to) {
+    if (!s.in_frustum(nodes[i])) return false;
+    (s.visible(nodes[i]) ? to : back).push_back(s.rank(i));
+    return true;
+  };
+  for (std::uint32_t i = 0; i < nodes.size() && nodes[i].level == 0; ++i) add(i, heap);
   std::sort(heap.begin(), heap.end(), before);
-  for (const Ranked& r : heap) {
-    out.fetch.push_back(r.node);
-    out.dps += nodes[r.node].dp_count;
-    out.bytes += nodes[r.node].payload_bytes;
-  }
+  for (const Ranked& r : heap) out.fetch.push_back(r.node);
+  for (const std::vector<Ranked>* v : {&heap, &back})
+    for (const Ranked& r : *v) {
+      out.dps += nodes[r.node].dp_count;
+      out.bytes += nodes[r.node].payload_bytes;
+    }
   std::make_heap(heap.begin(), heap.end(), heap_order);
   while (!heap.empty()) {
     std::pop_heap(heap.begin(), heap.end(), heap_order);
@@ -99,15 +115,16 @@ Selection select_nodes(std::span<const ChunkInfo> nodes, const Camera& camera, d
       continue;
     }
     std::vector<Ranked> children;
+    const std::size_t back_before = back.size();
     std::uint64_t dps = out.dps - c.dp_count, bytes = out.bytes - c.payload_bytes;
     for (std::uint32_t k = c.first_child; k < c.first_child + c.child_count; ++k)
-      if (s.visible(nodes[k])) {
-        children.push_back(s.rank(k));
+      if (add(k, children)) {
         dps += nodes[k].dp_count;
         bytes += nodes[k].payload_bytes;
       }
     if (over(dps, params.max_dps) || over(bytes, params.max_bytes)) {
       out.budget_limited = true;
+      back.resize(back_before);
       kept.push_back(top);
       continue;
     }
@@ -119,6 +136,11 @@ Selection select_nodes(std::span<const ChunkInfo> nodes, const Camera& camera, d
       heap.push_back(r);
       std::push_heap(heap.begin(), heap.end(), heap_order);
     }
+  }
+  std::sort(back.begin(), back.end(), before);
+  for (const Ranked& r : back) {
+    out.fetch.push_back(r.node);
+    kept.push_back(r);
   }
   // The cut in fetch order.
   std::vector<std::uint32_t> position(nodes.size(), 0);

@@ -4,8 +4,11 @@
 //
 // Starting from the roots, the node with the largest projected error is
 // replaced by its children while that error exceeds the pixel threshold and
-// the budget allows; nodes outside the frustum or facing away (normal cone)
-// are dropped, with everything below them. Among equal errors the nearer
+// the budget allows; nodes outside the frustum are dropped, with everything
+// below them; a node facing away (normal cone) is kept in the cut but never
+// refined, and fetched after every other node: the back of an open surface
+// shows through its openings (the teapot's rim and spout), so dropping it
+// leaves holes there, and elsewhere it is hidden, so its coarsest node does. Among equal errors the nearer
 // node, then the one nearer the view's centre, goes first. A single-level
 // store (every node a root and a leaf) selects its visible chunks.
 #pragma once
@@ -31,7 +34,7 @@ struct SelectionParams {
 
 struct Selection {
   // Nodes to draw: on every root-to-leaf path exactly one, unless a node on
-  // the path is culled (then none). In fetch order.
+  // the path is outside the frustum (then none). In fetch order.
   std::vector<std::uint32_t> cut;
   // Every node the selection passed through, coarse to fine in the order to
   // send them: the cut and the ancestors it replaced (drawn until their
@@ -47,9 +50,12 @@ struct Selection {
 // near plane's, so finite), at the camera's focal length; 0 for error 0.
 double projected_error_pixels(const ChunkInfo& node, const Camera& camera, double viewport_height_pixels);
 
-// Whether the selection keeps a node for the camera: its box meets the view
-// frustum and its normal cone does not face away from the eye.
+// Whether the selection refines a node for the camera: its box meets the
+// view frustum and its normal cone does not face away from the eye.
 bool node_visible(const ChunkInfo& node, const Camera& camera);
+
+// Whether the selection keeps a node at all: its box meets the view frustum.
+bool node_in_frustum(const ChunkInfo& node, const Camera& camera);
 
 // The cut and fetch order for the camera (in the store's frame: relative to
 // its origin). nodes: a valid hierarchy (check_hierarchy). viewport_height > 0.

@@ -2,7 +2,7 @@
 // holds, and which nodes it still wants. The rule, on the selection's tree
 // (the fetch set: the cut and the ancestors it refines):
 //  - a cut node is drawn when held; when not, held descendants that together
-//    cover it (culled ones need nothing) stand in for it (after zooming out),
+//    cover it (those outside the frustum need nothing) stand in for it (after zooming out),
 //    else it is a hole until it arrives (or an ancestor stands in, below);
 //  - a refined node is replaced by its children (those in the selection)
 //    only when ALL of them are drawn, each by itself or its stand-ins; until
