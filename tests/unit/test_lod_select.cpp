@@ -1,6 +1,6 @@
 // The selection of a hierarchy's cut (lod_select.hpp): a far camera draws
 // the root level only; a close-up draws fine nodes in view and nothing behind
-// the camera; nodes facing away stay in the cut unrefined and come last (the
+// the camera; nodes facing away stay in the cut unrefined, after their siblings (the
 // back of an open surface shows through its openings); every root-to-leaf
 // path crosses the cut once unless outside the frustum; the budget holds; coarse comes before fine in the fetch order.
 #include <dp/hierarchy.hpp>
@@ -123,28 +123,33 @@ TEST(LodSelect, CloseUpSelectsFineNodesInViewAndNothingBehind) {
   expect_cover(s, close);
 }
 
-TEST(LodSelect, NodesFacingAwayStayInTheCutUnrefinedAndComeLast) {
+TEST(LodSelect, NodesFacingAwayStayInTheCutUnrefinedAfterTheirSiblings) {
   const auto& n = teapot_nodes();
   for (const char* name : {"front", "three-quarter", "left"}) {
     const Camera c = view(name, 0.5);
     const Selection s = select_nodes(n, c, 600, {});
     std::vector<int> at(n.size(), -1);
     for (std::size_t k = 0; k < s.fetch.size(); ++k) at[s.fetch[k]] = int(k);
-    int first_away = int(s.fetch.size()), last_facing = -1, away = 0;
+    int away = 0;
     for (std::uint32_t i : s.fetch) {
-      if (faces_away(n[i], c)) {
-        first_away = std::min(first_away, at[i]);
-        // Never below a node that faces away: such a node is not refined.
-        if (n[i].parent != k_no_parent) {
-          EXPECT_FALSE(faces_away(n[n[i].parent], c)) << name << " node " << i;
+      if (!faces_away(n[i], c) || n[i].parent == k_no_parent) continue;
+      // Never below a node that faces away: such a node is not refined.
+      const ChunkInfo& p = n[n[i].parent];
+      EXPECT_FALSE(faces_away(p, c)) << name << " node " << i;
+      // Right after its siblings that face the eye: together, within the
+      // parent's child count.
+      int first = at[i];
+      for (std::uint32_t k = p.first_child; k < p.first_child + p.child_count; ++k)
+        if (at[k] >= 0) {
+          if (!faces_away(n[k], c)) {
+            EXPECT_LT(at[k], at[i]) << name << " node " << i;
+          }
+          first = std::min(first, at[k]);
         }
-      } else {
-        last_facing = std::max(last_facing, at[i]);
-      }
+      EXPECT_LT(at[i] - first, int(p.child_count)) << name << " node " << i;
     }
     for (std::uint32_t i : s.cut) away += faces_away(n[i], c);
     EXPECT_GT(away, 0) << name << ": a view of a whole teapot has nodes on its far side";
-    EXPECT_LT(last_facing, first_away) << name << ": nodes facing away are fetched last";
   }
 }
 

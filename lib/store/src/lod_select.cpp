@@ -85,7 +85,8 @@ Selection select_nodes(std::span<const ChunkInfo> nodes, const Camera& camera, d
   const Selector s(nodes, camera, viewport_height);
   Selection out;
   // heap: still to consider; kept: final members of the cut; back: members
-  // facing away, fetched after everything else.
+  // facing away, fetched right after their siblings (a parent is replaced
+  // only once all its children are held, cut_draw.hpp).
   std::vector<Ranked> heap, kept, back;
   const auto heap_order = [](const Ranked& a, const Ranked& b) { return before(b, a); };
   // A node in the frustum but facing away stays in the cut unrefined: the
@@ -98,12 +99,15 @@ Selection select_nodes(std::span<const ChunkInfo> nodes, const Camera& camera, d
   };
   for (std::uint32_t i = 0; i < nodes.size() && nodes[i].level == 0; ++i) add(i, heap);
   std::sort(heap.begin(), heap.end(), before);
-  for (const Ranked& r : heap) out.fetch.push_back(r.node);
+  std::sort(back.begin(), back.end(), before);
   for (const std::vector<Ranked>* v : {&heap, &back})
     for (const Ranked& r : *v) {
+      out.fetch.push_back(r.node);
       out.dps += nodes[r.node].dp_count;
       out.bytes += nodes[r.node].payload_bytes;
     }
+  kept = std::move(back);
+  back.clear();
   std::make_heap(heap.begin(), heap.end(), heap_order);
   while (!heap.empty()) {
     std::pop_heap(heap.begin(), heap.end(), heap_order);
@@ -136,11 +140,12 @@ Selection select_nodes(std::span<const ChunkInfo> nodes, const Camera& camera, d
       heap.push_back(r);
       std::push_heap(heap.begin(), heap.end(), heap_order);
     }
-  }
-  std::sort(back.begin(), back.end(), before);
-  for (const Ranked& r : back) {
-    out.fetch.push_back(r.node);
-    kept.push_back(r);
+    std::sort(back.begin() + std::ptrdiff_t(back_before), back.end(), before);
+    for (std::size_t k = back_before; k < back.size(); ++k) {
+      out.fetch.push_back(back[k].node);
+      kept.push_back(back[k]);
+    }
+    back.resize(back_before);
   }
   // The cut in fetch order.
   std::vector<std::uint32_t> position(nodes.size(), 0);

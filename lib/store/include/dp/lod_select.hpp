@@ -6,7 +6,7 @@
 // replaced by its children while that error exceeds the pixel threshold and
 // the budget allows; nodes outside the frustum are dropped, with everything
 // below them; a node facing away (normal cone) is kept in the cut but never
-// refined, and fetched after every other node: the back of an open surface
+// refined, and fetched right after its siblings: the back of an open surface
 // shows through its openings (the teapot's rim and spout), so dropping it
 // leaves holes there, and elsewhere it is hidden, so its coarsest node does. Among equal errors the nearer
 // node, then the one nearer the view's centre, goes first. A single-level
