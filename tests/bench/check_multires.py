@@ -46,9 +46,17 @@ for (model, view, store), fs in runs.items():
     check(first is not None and all(h == 0 for h in holes[first:]),
           f"{model}, {view}: no hole after the first hole-free frame")
 far = {(v["model"], v["store"]): v["figures"]["bytes_received"] for v in run["views"] if v["view"].startswith("far")}
+far_cut = {v["model"]: v["figures"]["cut_dps"] for v in run["views"]
+           if v["view"].startswith("far") and v["store"] == "hierarchy"}
 for m in run["models"]:
     h, s = far[(m["model"], "hierarchy")], far[(m["model"], "single")]
-    check(h < s, f"{m['model']}: the far view costs the hierarchy fewer bytes ({h} < {s})")
+    if far_cut[m["model"]] >= m["finest_dps"]:
+        # A far view that needs the whole finest level (the 2-level grid-24 teapot's root is
+        # too coarse even 60 px tall) streams the same DPs both ways: nothing to compare
+        # but the two node tables.
+        print(f"skip {m['model']}: the far view's cut is the whole finest level")
+    else:
+        check(h < s, f"{m['model']}: the far view costs the hierarchy fewer bytes ({h} < {s})")
     png = os.path.join(out, f"psnr_bytes_{m['model']}.png")
     check(os.path.isfile(png) and os.path.getsize(png) > 1000, f"{m['model']}: the plot")
 check(os.path.isfile(os.path.join(out, "views.csv")), "views.csv")
