@@ -260,6 +260,9 @@ Status GlRenderer::init(const RendererConfig& config) {
     attrib(5, 2, GL_FLOAT, GL_FALSE, offsetof(DifferentialPoint, lambda_u));
     attrib(6, 3, GL_UNSIGNED_BYTE, GL_TRUE, offsetof(DifferentialPoint, diffuse));
     attrib(7, 3, GL_UNSIGNED_BYTE, GL_TRUE, offsetof(DifferentialPoint, specular));
+    glEnableVertexArrayAttrib(vao, 9); // the edge clip codes, as integers
+    glVertexArrayAttribIFormat(vao, 9, 2, GL_UNSIGNED_BYTE, GLuint(offsetof(DifferentialPoint, clip)));
+    glVertexArrayAttribBinding(vao, 9, 0);
     glVertexArrayBindingDivisor(vao, 0, 1);
   }
   glEnableVertexArrayAttrib(splat_vao_.id(), 8);

@@ -26,7 +26,10 @@ vec3 shade(vec3 n, vec3 l, vec3 e, vec3 kd, vec3 ks) {
 )glsl";
 
 // Each DP is an instanced rectangle [-lambda_u, lambda_u] x [-lambda_v, lambda_v]
-// in its tangent plane. The rectangle is only the footprint: each fragment
+// in its tangent plane, cut back on the sides its edge clip names
+// (differential_point.hpp, clip_code): the quad is drawn clipped, and a ray
+// whose paraboloid hit falls past a clipped side is discarded (past the edge
+// there is no surface). The rectangle is only the footprint: each fragment
 // casts its view ray onto the DP's osculating paraboloid
 // z = (k_u u^2 + k_v v^2) / 2 and shades and depth-tests the point it hits.
 // Tangent-plane depths would hand every pixel of a convex region to the DP
@@ -42,6 +45,7 @@ layout(location = 4) in vec2 a_curvature;  // k_u, k_v
 layout(location = 5) in vec2 a_half_width; // lambda_u, lambda_v
 layout(location = 6) in vec3 a_diffuse;
 layout(location = 7) in vec3 a_specular;
+layout(location = 9) in uvec2 a_clip;      // edge clip codes, 4 bits a side
 uniform mat4 u_view_projection;
 uniform int u_map_count;
 out vec2 v_uv;       // tangent-plane coordinates of the rectangle point
@@ -57,12 +61,16 @@ flat out float v_rho;
 flat out float v_layer;
 flat out vec3 v_kd;
 flat out vec3 v_ks;
+flat out vec4 v_extent; // +u, -u, +v, -v: a clipped side's extent, 1e30 for a whole side
 #ifdef WRITE_NORMALS
 flat out mat3 v_frame;
 #endif
 void main() {
   vec2 corner = vec2((gl_VertexID & 1) != 0 ? 1.0 : -1.0, (gl_VertexID & 2) != 0 ? 1.0 : -1.0);
-  vec2 uv = corner * a_half_width;
+  uvec4 code = uvec4(a_clip.x & 15u, a_clip.x >> 4, a_clip.y & 15u, a_clip.y >> 4);
+  vec4 extent = vec4(a_half_width.xxyy) * (vec4(15u - code) / 15.0);
+  v_extent = mix(extent, vec4(1e30), equal(code, uvec4(0u)));
+  vec2 uv = vec2(corner.x > 0.0 ? extent.x : -extent.y, corner.y > 0.0 ? extent.z : -extent.w);
   vec3 world = a_position + uv.x * a_dir_u + uv.y * a_dir_v;
   gl_Position = u_view_projection * vec4(world, 1.0);
   v_clip = gl_Position;
@@ -103,6 +111,7 @@ flat in float v_rho;
 flat in float v_layer;
 flat in vec3 v_kd;
 flat in vec3 v_ks;
+flat in vec4 v_extent;
 #ifdef WRITE_NORMALS
 flat in mat3 v_frame;
 layout(location = 1) out vec4 o_normal;
@@ -155,6 +164,7 @@ void main() {
   float den = b + (b >= 0.0 ? 1.0 : -1.0) * sqrt(disc);
   float s = den != 0.0 ? -2.0 * c / den : 0.0;
   vec3 hit = vec3(v_uv, 0.0) + s * d;
+  if (hit.x > v_extent.x || -hit.x > v_extent.y || hit.y > v_extent.z || -hit.y > v_extent.w) discard;
   vec3 n = local_normal(v_map_scale * hit.xy);
   float facing = v_to_eye.z >= 0.0 ? 1.0 : -1.0;
   float push = k_depth_push * 0.5 * dot(abs(v_k), hit.xy * hit.xy);

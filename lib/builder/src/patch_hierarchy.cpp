@@ -110,6 +110,7 @@ private:
   std::vector<LevelSettings> settings_; // coarse to fine
   glm::dvec3 origin_{0.0};
   bool flipped_ = false;
+  EdgeSet edges_; // of the whole model: a region's own sides are not edges
 };
 
 // The orientation, origin and (when defaulted) finest delta, from one
@@ -117,7 +118,9 @@ private:
 Status PatchHierarchyBuilder::prepare() {
   const double f = params_.delta_factor;
   const int levels = patch_hierarchy_levels(sampling_.grid, params_);
+  if (sampling_.clip_edges) edges_ = find_clip_edges(model_, sampling_.crease_degrees);
   SamplingParams probe = sampling_;
+  probe.clip_edges = false; // the probe's DPs are never stored
   probe.grid = std::max(params_.min_grid, int(std::lround(sampling_.grid / std::pow(f, levels - 1))));
   Result<SampledModel> s = sample_model(model_, probe);
   if (!s) return s.error();
@@ -163,6 +166,8 @@ Result<BuiltNode> PatchHierarchyBuilder::build_region(const Region& r, const Lev
   sp.epsilon = s.epsilon;
   sp.delta = s.delta;
   sp.orientation = flipped_ ? Orientation::flip : Orientation::keep;
+  sp.edges = &edges_;
+  for (std::uint32_t k = r.first; k < r.end; ++k) sp.edge_patches.push_back(order_[k]);
   Result<SampledModel> sampled = sample_model(sub, sp);
   if (!sampled) return sampled.error();
   Result<SimplifyResult> kept = simplify(sub, sampled.value(), simplify_);

@@ -1,5 +1,6 @@
 #include <dp/differential_point.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -17,6 +18,17 @@ float half_width(float curvature, double epsilon, double delta) {
   const double a = std::sqrt(2.0 * epsilon - epsilon * epsilon);
   const double k = std::fabs(double(curvature));
   return float(k * delta <= a ? delta : a / k);
+}
+
+int clip_code_for(float extent, float lambda) {
+  if (!(lambda > 0.0f) || !(extent < lambda)) return 0;
+  if (!(extent > 0.0f)) return k_clip_steps;
+  // floor: the extent kept is never shorter than asked, so a clipped side
+  // still reaches the edge; the check below guards float rounding.
+  int code = int(std::floor(double(k_clip_steps) * (1.0 - double(extent) / double(lambda))));
+  code = std::clamp(code, 0, k_clip_steps);
+  while (code > 0 && lambda * float(k_clip_steps - code) / float(k_clip_steps) < extent) --code;
+  return code;
 }
 
 bool bitwise_equal(const DifferentialPoint& a, const DifferentialPoint& b) {

@@ -1,5 +1,6 @@
 #include <dp/bytes.hpp>
 #include <dp/store.hpp>
+#include <dp/clip_table.hpp>
 #include <dp/store_note.hpp>
 
 #include <glm/geometric.hpp>
@@ -359,7 +360,7 @@ Result<std::uint64_t> parse_table(std::span<const std::uint8_t> table, const Hea
     if (c.dp_count > k_store_max_chunk_dps)
       return err(ErrorCode::out_of_range, name + ": " + std::to_string(c.dp_count) + " DPs, more than a chunk may hold (" +
                                               std::to_string(k_store_max_chunk_dps) + ")");
-    if (Status s = check_payload_holds(h.codec, c.dp_count, c.payload_bytes); !s)
+    if (Status s = check_payload_holds(h.codec, c.dp_count, c.payload_bytes, h.version_minor); !s)
       return err(s.error().code, name + ": " + s.error().message);
     expect_offset += c.payload_bytes;
     dp_total += c.dp_count;
@@ -480,11 +481,15 @@ LevelRange level_range(std::span<const ChunkInfo> chunks, std::uint32_t level) {
   return {std::uint32_t(lo - chunks.begin()), std::uint32_t(hi - chunks.begin())};
 }
 
-Status check_payload_holds(Codec codec, std::uint64_t dp_count, std::uint64_t payload_bytes) {
+Status check_payload_holds(Codec codec, std::uint64_t dp_count, std::uint64_t payload_bytes,
+                           std::uint16_t version_minor) {
   if (dp_count > k_store_max_chunk_dps)
     return make_error(ErrorCode::out_of_range, std::to_string(dp_count) + " DPs, more than a chunk may hold (" +
                                                    std::to_string(k_store_max_chunk_dps) + ")");
-  const bool fits = codec == Codec::raw ? payload_bytes == dp_count * k_raw_dp_bytes
+  const bool table = version_minor >= k_clip_table_store_minor;
+  const std::uint64_t raw = dp_count * k_raw_dp_bytes, table_min = table ? k_clip_table_min_bytes : 0;
+  const std::uint64_t table_max = table ? k_clip_table_min_bytes + dp_count * k_clip_table_entry_max_bytes : 0;
+  const bool fits = codec == Codec::raw ? payload_bytes >= raw + table_min && payload_bytes <= raw + table_max
                                         : dp_count <= k_dpq_max_dps_per_byte * payload_bytes + 64;
   if (!fits)
     return make_error(ErrorCode::corrupt, std::string("a ") + codec_name(codec) + " payload of " +

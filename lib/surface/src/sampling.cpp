@@ -122,6 +122,71 @@ Status sample_patch(const Patch& patch, std::size_t pi, const SamplingParams& pa
   });
 }
 
+// A clip must never take away the DP's own patch: the centre-line test of
+// clip_to_edges can mistake a curled sheet of the same patch for the edge.
+// The patch is sampled at four times the grid around each clipped DP (out
+// to its half-widths), and each side is widened back to reach every point
+// the unclipped rectangle holds (inside it, normal within 60 degrees, height
+// within the rectangle's reach), plus the tangent length of one such step
+// for the surface between them. Points past the patch's own domain are
+// clamped onto it by evaluate(), so they are real surface too.
+void keep_own_patch(const Patch& patch, std::size_t n, int orientation, std::span<DifferentialPoint> dps) {
+  const double du = (patch.u1 - patch.u0) / double(n), dv = (patch.v1 - patch.v0) / double(n);
+  std::vector<SurfaceDerivatives> d;
+  for (std::size_t idx = 0; idx < dps.size(); ++idx) {
+    DifferentialPoint& q = dps[idx];
+    if (!is_clipped(q)) continue;
+    const std::size_t i = idx / n, j = idx % n;
+    const double cu = patch.u0 + (double(i) + 0.5) * du, cv = patch.v0 + (double(j) + 0.5) * dv;
+    // Cells out to the rectangle: its reach over the smallest neighbouring cell side.
+    const SurfaceDerivatives c = evaluate(patch, cu, cv);
+    const double cell = std::max(1e-30, std::min(glm::length(c.pu) * du, glm::length(c.pv) * dv));
+    const float step = float(0.25 * std::max(glm::length(c.pu) * du, glm::length(c.pv) * dv));
+    const int reach = std::min(8 * int(n), int(std::ceil(4.0 * std::hypot(q.lambda_u, q.lambda_v) / cell)) + 4);
+    std::vector<double> us, vs;
+    for (int k = -reach; k <= reach; ++k) us.push_back(cu + 0.25 * k * du), vs.push_back(cv + 0.25 * k * dv);
+    for (double& u : us) u = std::clamp(u, patch.u0, patch.u1);
+    for (double& v : vs) v = std::clamp(v, patch.v0, patch.v1);
+    d.resize(us.size() * vs.size());
+    evaluate_grid(patch, us, vs, d);
+    float ext[4];
+    for (int s = 0; s < 4; ++s) ext[s] = clip_extent(q, RectSide(s));
+    const float reach_h = std::hypot(q.lambda_u, q.lambda_v);
+    for (const SurfaceDerivatives& x : d) {
+      const glm::dvec3 nx = glm::cross(x.pu, x.pv) * double(orientation);
+      const double len = glm::length(nx);
+      if (!(len > 0.0) || glm::dot(nx, glm::dvec3(q.normal)) < 0.5 * len) continue;
+      const glm::vec3 e = glm::vec3(x.p) - q.position;
+      const float a = glm::dot(e, q.dir_u), b = glm::dot(e, q.dir_v), h = glm::dot(e, q.normal);
+      if (std::fabs(a) > q.lambda_u || std::fabs(b) > q.lambda_v || std::fabs(h) > reach_h) continue;
+      ext[a >= 0 ? 0 : 1] = std::max(ext[a >= 0 ? 0 : 1], std::fabs(a) + step);
+      ext[b >= 0 ? 2 : 3] = std::max(ext[b >= 0 ? 2 : 3], std::fabs(b) + step);
+    }
+    for (int s = 0; s < 4; ++s) {
+      const float lambda = s < 2 ? q.lambda_u : q.lambda_v;
+      const int code = clip_code_for(ext[s] + 0.03f * lambda, lambda);
+      if (code < clip_code(q, RectSide(s))) set_clip_code(q, RectSide(s), code);
+    }
+  }
+}
+
+// Clips every patch's DPs at the model's edges (or the given ones), on every core.
+void clip_sampled(const Model& world, const Model& model, const SamplingParams& params, SampledModel& out) {
+  EdgeSet found;
+  if (!params.edges) found = find_clip_edges(world, params.crease_degrees);
+  const EdgeSet& edges = params.edges ? *params.edges : found;
+  const std::size_t patches = out.patch_first.size() - 1;
+  std::vector<std::size_t> clipped(patches, 0);
+  parallel_for(patches, default_thread_count(), [&](std::size_t p) {
+    const std::size_t id = p < params.edge_patches.size() ? params.edge_patches[p] : p;
+    std::span<DifferentialPoint> dps(out.dps.data() + out.patch_first[p], out.patch_first[p + 1] - out.patch_first[p]);
+    if (clip_to_edges(edges, id, out.origin, dps) == 0) return;
+    keep_own_patch(model.patches[p], std::size_t(out.grid), out.flipped ? -1 : 1, dps);
+    for (const DifferentialPoint& q : dps) clipped[p] += is_clipped(q) ? 1 : 0;
+  });
+  for (std::size_t c : clipped) out.clipped += c;
+}
+
 } // namespace
 
 Result<SampledModel> sample_model(const Model& world, const SamplingParams& params, const ProgressFn& progress) {
@@ -172,6 +237,7 @@ Result<SampledModel> sample_model(const Model& world, const SamplingParams& para
                 (params.orientation == Orientation::outward && out.signed_volume < 0.0);
   if (out.flipped)
     for (DifferentialPoint& dp : out.dps) flip_orientation(dp);
+  if (params.clip_edges) clip_sampled(world, model, params, out);
   return out;
 }
 

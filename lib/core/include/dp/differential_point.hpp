@@ -26,10 +26,47 @@ struct DifferentialPoint {
   float k_u = 0.0f, k_v = 0.0f;           // 1 / model units
   float lambda_u = 0.0f, lambda_v = 0.0f; // model units
   Rgb8 diffuse, specular;
-  std::uint8_t reserved[2] = {0, 0};
+  // Edge clip (clip_code below): per side of the rectangle, how much of the
+  // half-width is cut away where the surface ends or creases. All zero (no
+  // clip) for almost every DP. `reserved` is the name of these bytes before
+  // they had a use, kept so code written against it still compiles.
+  union {
+    std::uint8_t clip[2] = {0, 0};
+    std::uint8_t reserved[2];
+  };
 };
 static_assert(std::is_standard_layout_v<DifferentialPoint>);
 static_assert(sizeof(DifferentialPoint) == 72);
+
+// The four sides of a DP's rectangle, in its tangent frame.
+enum class RectSide : int { plus_u = 0, minus_u = 1, plus_v = 2, minus_v = 3 };
+
+// Edge clip codes: side s keeps lambda * (1 - code / k_clip_steps) of its
+// half-width (lambda_u for the u sides, lambda_v for the v sides), code in
+// 0..k_clip_steps; 0 keeps the whole side, k_clip_steps cuts it to the centre.
+// Stored as a fraction, not a length, so a decoder that recomputes the
+// widths from epsilon and delta recomputes the clipped extents with them.
+// Packed four bits a side: clip[0] = plus_u | minus_u << 4, clip[1] = plus_v | minus_v << 4.
+inline constexpr int k_clip_steps = 15;
+inline int clip_code(const DifferentialPoint& dp, RectSide s) {
+  const int i = int(s);
+  return (dp.clip[i >> 1] >> ((i & 1) * 4)) & 0xf;
+}
+// code is clamped to 0..k_clip_steps.
+inline void set_clip_code(DifferentialPoint& dp, RectSide s, int code) {
+  const int i = int(s), shift = (i & 1) * 4;
+  code = code < 0 ? 0 : code > k_clip_steps ? k_clip_steps : code;
+  dp.clip[i >> 1] = std::uint8_t((dp.clip[i >> 1] & ~(0xf << shift)) | (code << shift));
+}
+inline bool is_clipped(const DifferentialPoint& dp) { return (dp.clip[0] | dp.clip[1]) != 0; }
+// The extent of side s from the centre, model units, >= 0.
+inline float clip_extent(const DifferentialPoint& dp, RectSide s) {
+  const float lambda = (int(s) < 2) ? dp.lambda_u : dp.lambda_v;
+  return lambda * float(k_clip_steps - clip_code(dp, s)) / float(k_clip_steps);
+}
+// The smallest code whose extent (clip_extent) reaches at least `extent`
+// model units; 0 when extent >= lambda (nothing to clip).
+int clip_code_for(float extent, float lambda);
 
 // The paper's raw DP: 6 colour bytes + 14 float32 (position, u, v, normal, k_u, k_v).
 // Every storage figure is quoted against this.

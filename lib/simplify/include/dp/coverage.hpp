@@ -63,8 +63,25 @@ struct Coverer {
 };
 static_assert(sizeof(Coverer) == 64);
 
+// An edge-clipped DP (clip_code) covers the clipped rectangle: its extents
+// [-minus, plus] on each axis are an interval of half-width (plus + minus) / 2
+// about (plus - minus) / 2, so the Coverer's centre moves by that much along
+// the axis (in the tangent plane: the height test does not change) and
+// covers() is the same symmetric test.
 inline Coverer make_coverer(const DifferentialPoint& q, const CoverageTolerance& tol) {
   const float keep = 1.0f - tol.reserve_relative;
+  if (is_clipped(q)) {
+    const float pu = clip_extent(q, RectSide::plus_u), mu = clip_extent(q, RectSide::minus_u);
+    const float pv = clip_extent(q, RectSide::plus_v), mv = clip_extent(q, RectSide::minus_v);
+    return Coverer{q.position + (0.5f * (pu - mu)) * q.dir_u + (0.5f * (pv - mv)) * q.dir_v,
+                   q.normal,
+                   q.dir_u,
+                   q.dir_v,
+                   0.5f * (pu + mu) * keep,
+                   0.5f * (pv + mv) * keep,
+                   height_bound(q, tol.epsilon) + tol.absolute,
+                   tol.reserve_absolute + tol.reserve_relative * std::fmax(q.lambda_u, q.lambda_v)};
+  }
   return Coverer{q.position,
                  q.normal,
                  q.dir_u,

@@ -1,7 +1,7 @@
 // The .dps store: a versioned, checksummed, self-describing container of DP
 // chunks, read through a memory map.
 //
-// Layout (little-endian, format version 1.3):
+// Layout (little-endian, format version 1.4):
 //   header      256 bytes: magic "DPSTORE\0", version, codec, counts, epsilon,
 //               delta, model bounds, table offset/length/checksum, model
 //               name (bytes 128..191), codec parameters (bytes 192..215: the
@@ -15,7 +15,8 @@
 //               length, payload checksum (80 bytes; then 16 reserved zeros
 //               before 1.3), then the node's level, child count, first child,
 //               parent, geometric error, epsilon and delta (1.3)
-//   payloads    one per chunk, in table order
+//   payloads    one per chunk, in table order; from 1.4 each ends with the
+//               chunk's edge-clip table (clip_table.hpp) after the codec's bytes
 //   note        optional, after the last payload (store_note.hpp)
 //
 // The hierarchy (1.3): every chunk is a node of a level-of-detail tree.
@@ -60,7 +61,7 @@
 namespace dp {
 
 inline constexpr std::uint16_t k_store_version_major = 1;
-inline constexpr std::uint16_t k_store_version_minor = 3;
+inline constexpr std::uint16_t k_store_version_minor = 4;
 inline constexpr std::size_t k_store_header_bytes = 256;
 inline constexpr std::size_t k_store_chunk_entry_bytes = 112;
 inline constexpr std::size_t k_store_chunk_entry_bytes_1_2 = 96; // formats 1.0 to 1.2
@@ -142,7 +143,8 @@ struct ChunkInfo {
 // codec: exactly 62 bytes each for raw; for the others at most
 // k_dpq_max_dps_per_byte DPs a byte (plus 64), and never more than
 // k_store_max_chunk_dps. Lets a reader refuse a count before allocating for it.
-Status check_payload_holds(Codec codec, std::uint64_t dp_count, std::uint64_t payload_bytes);
+Status check_payload_holds(Codec codec, std::uint64_t dp_count, std::uint64_t payload_bytes,
+                           std::uint16_t version_minor = k_store_version_minor);
 
 // ChunkInfo's fields, in the order of the store's table entry and of the
 // wire's ModelInfo entry, each with its name: the table writer and reader,

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <dp/differential_point.hpp>
+#include <dp/edges.hpp>
 #include <dp/error.hpp>
 #include <dp/patch.hpp>
 #include <dp/progress.hpp>
@@ -28,6 +29,15 @@ struct SamplingParams {
   Orientation orientation = Orientation::outward;
   Rgb8 diffuse{200, 180, 150};
   Rgb8 specular{255, 255, 255};
+  // Rectangles that cross an open boundary or a crease are clipped there
+  // (edges.hpp), once their widths are final.
+  bool clip_edges = true;
+  double crease_degrees = k_default_crease_degrees;
+  // Edges found beforehand on a larger model whose patches these are (a
+  // region of it, sampled alone): edge_patches[p] is patch p's index there.
+  // Null: the edges of the model sampled.
+  const EdgeSet* edges = nullptr;
+  std::vector<std::uint32_t> edge_patches;
 };
 
 // The default delta, in units of the median distance between grid-adjacent
@@ -71,6 +81,7 @@ struct SampledModel {
   bool flipped = false;                 // orientation flipped against pu x pv
   double signed_volume = 0;             // of the pu x pv orientation, model units^3
   glm::dvec3 origin{0.0};               // model_origin() of the sampled model
+  std::uint64_t clipped = 0;            // DPs with an edge clip
 };
 
 // Samples every patch of relative_to(model, model_origin(model)). Fails
