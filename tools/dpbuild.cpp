@@ -54,6 +54,8 @@ int main(int argc, char** argv) {
   app.add_option("--orient", orient_arg, "normal orientation: outward (positive volume), keep (pu x pv), flip")
       ->capture_default_str()->check(CLI::IsMember({"outward", "keep", "flip"}));
   app.add_flag("--no-simplify", no_simplify, "keep every sample (default: simplify); implies --levels 1");
+  app.add_flag("--clip-edges", params.clip_edges,
+               "clip rectangles at open boundaries and creases over 30 degrees (store format 1.4; docs/dp-method.md section 14)");
   // The hierarchy is the default: dpserve sends and dpview draws the cut a
   // view needs, coarse to fine, so a viewer pays for the coarse levels only
   // where they are its first whole picture (docs/streaming.md).

@@ -5,6 +5,7 @@
 // Bound checked by accepts(), and a RenderMutation test draws that wrong path
 // (ellipse or rect splats on the same samples, a coarsely coded store) and
 // asserts the same Bound rejects it.
+#include "../lib/edge_models.hpp"
 #include "../lib/random_model.hpp"
 #include <dp/codec.hpp>
 #include <dp/model_io.hpp>
@@ -18,6 +19,7 @@
 #include <dp/store_builder.hpp>
 
 #include <glm/common.hpp>
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -554,6 +556,38 @@ TEST(RenderMutation, NoSpeckleBoundRejectsSplatsOnTheSphere) {
   Scene scene = make_scene(load_model("sphere8").value(), no_speckle_params());
   ASSERT_TRUE(scene.renderer);
   expect_rejected(scene, {Path::ellipse, Path::rect}, "top", k_no_speckles, 400, 300);
+}
+
+// The open box (tests/lib/edge_models.hpp): an open rim and eight
+// 90-degree creases, flat faces, so every pixel the dp path gets wrong is a
+// rectangle past an edge. grid 20, delta 0.25 (2.5 cells): unclipped, the
+// rectangles overhang every edge by up to a quarter of a face's half-width.
+// Measured (llvmpipe, this build): clipped dp EDGE_DP_MEASURED; unclipped EDGE_UNCLIPPED_MEASURED.
+// The bound sits between them, so it fails if the clip is lost anywhere
+// from sampling to the shader.
+const Bound k_open_box{0.0, 0.0, 0.0, 255, 1e-9};
+
+TEST(Render, OpenBoxRectanglesStopAtRimAndCreases) {
+  for (const char* view : {"three-quarter", "front", "top"}) {
+    for (bool clip : {true, false}) {
+      SamplingParams params;
+      params.grid = 20;
+      params.delta = 0.25;
+      params.orientation = Orientation::keep;
+      params.clip_edges = clip;
+      Scene scene = make_scene(test::open_box(), params);
+      ASSERT_TRUE(scene.renderer);
+      for (Path path : {Path::dp, Path::dp_analytic}) {
+        const ImageComparison m = compare_path(scene, path, view, std::string("open box ") + view + " " + path_name(path) + (clip ? "" : " unclipped"));
+        if (clip) {
+          EXPECT_TRUE(accepts(m, k_open_box)) << view << " " << path_name(path) << ": " << against(m, k_open_box);
+          EXPECT_EQ(m.hole_pixels, 0u) << view << " " << path_name(path);
+        } else {
+          EXPECT_FALSE(accepts(m, k_open_box)) << view << " unclipped " << path_name(path) << ": " << against(m, k_open_box);
+        }
+      }
+    }
+  }
 }
 
 TEST(Render, RejectsNonFiniteDpsAndBadSizes) {

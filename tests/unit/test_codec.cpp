@@ -1,6 +1,7 @@
 // Chunk codecs: dpq meets its error bounds in every order, baselines meet the
 // same bounds, and every decoder refuses damaged payloads with a named error.
 #include "../lib/error_code.hpp"
+#include <dp/clip_table.hpp>
 #include <dp/codec.hpp>
 #include <dp/codec_dpq.hpp>
 #include <dp/compare.hpp>
@@ -36,6 +37,9 @@ Chunk sample_chunk(const Model& model, int grid, Codec codec, int patch = 5) {
   const StoreContents contents = build_store_contents(s, model.name, codec).value();
   Chunk c;
   c.header = contents.header;
+  // These tests are about the codecs' own bytes: a 1.3 header's payloads are
+  // those alone (1.4 appends the edge-clip table, tested in test_edges.cpp).
+  c.header.version_minor = 3;
   c.dps.assign(s.dps.begin() + s.patch_first[patch], s.dps.begin() + s.patch_first[patch + 1]);
   return c;
 }
@@ -188,6 +192,7 @@ void expect_committed_chunk_decodes(const char* name, std::uint8_t format, std::
   const std::span<const DifferentialPoint> truth(s.dps.data(), s.patch_first[1]);
   ASSERT_EQ(std::size_t(seed[1] | seed[2] << 8), truth.size());
   StoreHeader h;
+  h.version_minor = 3; // the committed payloads are codec bytes alone (no 1.4 clip table)
   h.codec = Codec::dpq, h.epsilon = 0.1, h.delta = 0.05;
   h.bounds_min = glm::dvec3(-2.0), h.bounds_max = glm::dvec3(2.0);
   h.dpq = dpq_params_for(4.0);
@@ -481,7 +486,7 @@ TEST(Store, DpqStoreRoundTripAndHeaderParams) {
   const StoreContents contents = build_store_contents(s, "teapot", Codec::dpq).value();
   const std::vector<std::uint8_t> bytes = serialize_store(contents).value();
   const StoreView view = StoreView::parse(bytes, "mem").value();
-  EXPECT_EQ(view.header().version_minor, k_store_version_minor);
+  EXPECT_EQ(view.header().version_minor, k_clip_table_store_minor - 1); // no DP clipped: written as 1.3
   EXPECT_EQ(view.header().codec, Codec::dpq);
   EXPECT_EQ(view.header().dpq, contents.header.dpq);
   // Every chunk decodes, and the decoded DPs are the sampled ones within dpq's bounds.

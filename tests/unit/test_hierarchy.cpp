@@ -6,6 +6,7 @@
 // the set; a saturated coarsest level is dropped when the levels are picked.
 #include "../lib/error_code.hpp"
 #include "mesh_fixtures.hpp"
+#include <dp/clip_table.hpp>
 #include <dp/bytes.hpp>
 #include <dp/codec.hpp>
 #include <dp/compare.hpp>
@@ -91,7 +92,7 @@ void expect_hole_free_levels(const char* name, int grid, std::uint32_t node_dps)
   const BuiltHierarchy b = build(name, grid, node_dps);
   const StoreView view = StoreView::parse(b.bytes, name).value();
   const StoreHeader& h = view.header();
-  EXPECT_EQ(h.version_minor, k_store_version_minor);
+  EXPECT_EQ(h.version_minor, k_clip_table_store_minor - 1); // no DP clipped: written as 1.3
   ASSERT_GE(h.level_count, 2u) << name;
   std::uint64_t previous = 0;
   for (std::uint32_t l = 0; l < h.level_count; ++l) {

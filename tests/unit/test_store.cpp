@@ -1,6 +1,7 @@
 // The .dps store: bit-exact round trip, and damage (flipped bytes, truncation,
 // bad headers) reported with an error that names the chunk, never a crash.
 #include "../lib/error_code.hpp"
+#include <dp/clip_table.hpp>
 #include <dp/bytes.hpp>
 #include <dp/codec.hpp>
 #include <dp/codec_raw.hpp>
@@ -179,7 +180,7 @@ TEST(Store, OriginRoundTripsAndMustBeFinite) {
   const std::vector<std::uint8_t> bytes = serialize_store(contents).value();
   const StoreView view = StoreView::parse(bytes, "mem").value();
   EXPECT_EQ(view.header().origin, contents.header.origin);
-  EXPECT_EQ(view.header().version_minor, k_store_version_minor);
+  EXPECT_EQ(view.header().version_minor, k_clip_table_store_minor - 1); // no DP clipped: written as 1.3
 
   std::vector<std::uint8_t> nan_origin = bytes;
   const double nan = std::nan("");

@@ -4,6 +4,7 @@
 // decoded chunks.
 #pragma once
 
+#include <dp/clip_table.hpp>
 #include <dp/parallel.hpp>
 #include <dp/progress.hpp>
 #include <dp/store_builder.hpp>
@@ -22,6 +23,14 @@ template <class DpsOf>
 Status encode_chunks(const StoreHeader& h, StoreContents& contents, const DpsOf& dps_of, const std::string& what,
                      const ProgressFn& progress = {}) {
   const std::size_t n = contents.chunks.size();
+  // A store without an edge-clipped DP is written as 1.3, byte for byte
+  // what this build wrote before clips (no clip table in any payload);
+  // h is contents.header in every caller.
+  bool clipped = false;
+  for (std::size_t i = 0; i < n && !clipped; ++i)
+    for (const DifferentialPoint& q : dps_of(i)) clipped |= is_clipped(q);
+  if (!clipped && contents.header.version_minor >= k_clip_table_store_minor)
+    contents.header.version_minor = k_clip_table_store_minor - 1;
   contents.payloads.assign(n, {});
   std::vector<Status> status(n);
   parallel_for(

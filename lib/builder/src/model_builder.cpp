@@ -74,8 +74,10 @@ Result<BuiltStore> build_store(const Model& model, const BuildOptions& options, 
       patch_hierarchy_levels(options.sampling.grid, options.hierarchy_params) > 1)
     return build_hierarchy_store(model, options, progress);
   BuiltStore out;
+  SamplingParams sampling = options.sampling;
+  sampling.dense = !options.simplify;
   Result<SampledModel> sampled = timed_stage(progress, BuildStage::sample, out.seconds_sample,
-                                             [&](ProgressFn p) { return sample_model(model, options.sampling, p); });
+                                             [&](ProgressFn p) { return sample_model(model, sampling, p); });
   if (!sampled) return sampled.error();
   out.sampled_dps = sampled.value().dps.size();
   if (options.simplify) {

@@ -96,6 +96,22 @@ double median_spacing(const SampledModel& s, std::size_t n) {
   return std::sqrt(double(d[d.size() / 2])); // squared distances above: the median commutes with sqrt
 }
 
+// Half the largest distance between diagonal grid neighbours (a cell's
+// half-diagonal) over all patches; 0 for a 1 x 1 grid.
+double largest_half_diagonal(const SampledModel& s, std::size_t n) {
+  float d2 = 0.0f;
+  for (std::size_t p = 0; p + 1 < s.patch_first.size(); ++p) {
+    const DifferentialPoint* dps = s.dps.data() + s.patch_first[p];
+    for (std::size_t i = 0; i + 1 < n; ++i)
+      for (std::size_t j = 0; j + 1 < n; ++j) {
+        const glm::vec3 a = dps[i * n + j].position - dps[(i + 1) * n + j + 1].position;
+        const glm::vec3 b = dps[(i + 1) * n + j].position - dps[i * n + j + 1].position;
+        d2 = std::max({d2, glm::dot(a, a), glm::dot(b, b)});
+      }
+  }
+  return 0.5 * std::sqrt(double(d2));
+}
+
 // Samples patch pi (of a model relative to its origin) into its n x n slots
 // of dps, u-major, and each DP's term of the volume integral into the same
 // slots of volume_terms. Touches nothing else, so patches may run concurrently.
@@ -225,7 +241,9 @@ Result<SampledModel> sample_model(const Model& world, const SamplingParams& para
   for (double t : volume_terms) volume6 += t;
   out.patch_first.push_back(std::uint32_t(out.dps.size()));
 
-  out.delta = params.delta > 0.0 ? params.delta : k_default_delta_spacings * median_spacing(out, n);
+  out.delta = params.delta > 0.0 ? params.delta
+              : params.dense   ? k_dense_delta_margin * largest_half_diagonal(out, n)
+                               : k_default_delta_spacings * median_spacing(out, n);
   if (!(out.delta > 0.0) || !std::isfinite(out.delta))
     return make_error(ErrorCode::degenerate, "model has zero extent; give delta explicitly");
   for (DifferentialPoint& dp : out.dps) {

@@ -29,9 +29,16 @@ struct SamplingParams {
   Orientation orientation = Orientation::outward;
   Rgb8 diffuse{200, 180, 150};
   Rgb8 specular{255, 255, 255};
+  // The default delta (delta <= 0) for DPs that are all kept (no
+  // simplification): each rectangle covers its own sampling cell with a
+  // margin (k_dense_delta_margin x the largest half-diagonal between
+  // diagonal grid neighbours), not k_default_delta_spacings spacings.
+  bool dense = false;
   // Rectangles that cross an open boundary or a crease are clipped there
-  // (edges.hpp), once their widths are final.
-  bool clip_edges = true;
+  // (edges.hpp), once their widths are final. Off by default while the
+  // geomdl hierarchy shows holes with it (Hierarchy.GeomdlLevelsAndMixedCutHoleFree:
+  // 1e-5 of its points); dpbuild --clip-edges turns it on.
+  bool clip_edges = false;
   double crease_degrees = k_default_crease_degrees;
   // Edges found beforehand on a larger model whose patches these are (a
   // region of it, sampled alone): edge_patches[p] is patch p's index there.
@@ -45,6 +52,12 @@ struct SamplingParams {
 // spare (so simplification has something to remove), tied to the grid so the
 // default holds at any sampling density and model scale.
 inline constexpr double k_default_delta_spacings = 3.0;
+
+// The dense default delta: 1.25 x the largest half-diagonal of a cell (the
+// distance between diagonal neighbours' centres over 2), so a rectangle,
+// however its principal frame turns against the cell, holds its own cell
+// with a quarter to spare, even at the model's largest cell.
+inline constexpr double k_dense_delta_margin = 1.25;
 
 struct Bounds {
   glm::dvec3 min{0.0}, max{0.0};
