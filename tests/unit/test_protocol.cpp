@@ -493,6 +493,7 @@ TEST(Protocol, ChunkPayloadDecodesOutsideAStore) {
   std::vector<std::uint8_t> payload;
   encode_raw(dps, payload);
   StoreHeader header;
+  header.version_minor = 3; // raw bytes alone: a 1.3 payload (1.4 appends the clip table)
   header.epsilon = 0.1;
   header.delta = 0.05;
   ChunkInfo info;
