@@ -5,6 +5,7 @@
 // Bound checked by accepts(), and a RenderMutation test draws that wrong path
 // (ellipse or rect splats on the same samples, a coarsely coded store) and
 // asserts the same Bound rejects it.
+#include "../lib/edge_models.hpp"
 #include "../lib/random_model.hpp"
 #include <dp/codec.hpp>
 #include <dp/model_io.hpp>
@@ -18,6 +19,7 @@
 #include <dp/store_builder.hpp>
 
 #include <glm/common.hpp>
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -554,6 +556,39 @@ TEST(RenderMutation, NoSpeckleBoundRejectsSplatsOnTheSphere) {
   Scene scene = make_scene(load_model("sphere8").value(), no_speckle_params());
   ASSERT_TRUE(scene.renderer);
   expect_rejected(scene, {Path::ellipse, Path::rect}, "top", k_no_speckles, 400, 300);
+}
+
+// The open box (tests/lib/edge_models.hpp): an open rim and eight
+// 90-degree creases, flat faces, so what the dp path gets wrong there is a
+// rectangle past an edge. grid 20, delta 0.25 (2.5 cells): unclipped, the
+// rectangles overhang every edge by up to a quarter of a face's half-width.
+// Measured (llvmpipe): foreground dB clipped / unclipped, dp and dp-analytic alike:
+// three-quarter 24.47 / 17.70, front 17.80 / 10.68, top 24.68 / 19.48. The
+// clip must gain at least 4 dB in every view. The three-quarter and top
+// views also show hole pixels (0.18 and 0.47 of the foreground) with and
+// without clips: the box's inside seen through the open top, not yet
+// explained, so holes are asserted only for the front view (0).
+TEST(Render, OpenBoxRectanglesStopAtRimAndCreases) {
+  for (const char* view : {"three-quarter", "front", "top"}) {
+    double foreground[2] = {0, 0};
+    for (bool clip : {true, false}) {
+      SamplingParams params;
+      params.grid = 20;
+      params.delta = 0.25;
+      params.orientation = Orientation::keep;
+      params.clip_edges = clip;
+      Scene scene = make_scene(test::open_box(), params);
+      ASSERT_TRUE(scene.renderer);
+      for (Path path : {Path::dp, Path::dp_analytic}) {
+        const ImageComparison m = compare_path(scene, path, view, std::string("open box ") + view + " " + path_name(path) + (clip ? "" : " unclipped"));
+        if (path == Path::dp) foreground[clip ? 0 : 1] = m.psnr_foreground;
+        if (clip && std::string(view) == "front") {
+          EXPECT_EQ(m.hole_pixels, 0u) << path_name(path);
+        }
+      }
+    }
+    EXPECT_GE(foreground[0], foreground[1] + 4.0) << view;
+  }
 }
 
 TEST(Render, RejectsNonFiniteDpsAndBadSizes) {

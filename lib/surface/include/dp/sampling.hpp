@@ -4,6 +4,7 @@
 #pragma once
 
 #include <dp/differential_point.hpp>
+#include <dp/edges.hpp>
 #include <dp/error.hpp>
 #include <dp/patch.hpp>
 #include <dp/progress.hpp>
@@ -28,6 +29,22 @@ struct SamplingParams {
   Orientation orientation = Orientation::outward;
   Rgb8 diffuse{200, 180, 150};
   Rgb8 specular{255, 255, 255};
+  // The default delta (delta <= 0) for DPs that are all kept (no
+  // simplification): each rectangle covers its own sampling cell with a
+  // margin (k_dense_delta_margin x the largest half-diagonal between
+  // diagonal grid neighbours), not k_default_delta_spacings spacings.
+  bool dense = false;
+  // Rectangles that cross an open boundary or a crease are clipped there
+  // (edges.hpp), once their widths are final. Off by default while the
+  // geomdl hierarchy shows holes with it (Hierarchy.GeomdlLevelsAndMixedCutHoleFree:
+  // 1e-5 of its points); dpbuild --clip-edges turns it on.
+  bool clip_edges = false;
+  double crease_degrees = k_default_crease_degrees;
+  // Edges found beforehand on a larger model whose patches these are (a
+  // region of it, sampled alone): edge_patches[p] is patch p's index there.
+  // Null: the edges of the model sampled.
+  const EdgeSet* edges = nullptr;
+  std::vector<std::uint32_t> edge_patches;
 };
 
 // The default delta, in units of the median distance between grid-adjacent
@@ -35,6 +52,12 @@ struct SamplingParams {
 // spare (so simplification has something to remove), tied to the grid so the
 // default holds at any sampling density and model scale.
 inline constexpr double k_default_delta_spacings = 3.0;
+
+// The dense default delta: 1.25 x the largest half-diagonal of a cell (the
+// distance between diagonal neighbours' centres over 2), so a rectangle,
+// however its principal frame turns against the cell, holds its own cell
+// with a quarter to spare, even at the model's largest cell.
+inline constexpr double k_dense_delta_margin = 1.25;
 
 struct Bounds {
   glm::dvec3 min{0.0}, max{0.0};
@@ -71,6 +94,7 @@ struct SampledModel {
   bool flipped = false;                 // orientation flipped against pu x pv
   double signed_volume = 0;             // of the pu x pv orientation, model units^3
   glm::dvec3 origin{0.0};               // model_origin() of the sampled model
+  std::uint64_t clipped = 0;            // DPs with an edge clip
 };
 
 // Samples every patch of relative_to(model, model_origin(model)). Fails
