@@ -29,7 +29,9 @@ wire=$(link_line wire_only)
 builder=$(link_line build_and_read)
 check "wire_only has a link line" test -n "$wire"
 check "wire_only links libdp_protocol.a and libdp_store.a" grep -q 'libdp_protocol.a.*libdp_store.a' <<<"$wire"
-check "wire_only links no codec library" bash -c '! grep -Eq "draco|zstd|meshoptimizer|libdp_codec" <<<"$1"' _ "$wire"
+# zstd is the wire's own: protocol 4.2's PackedModelInfo is a zstd frame. The DP codecs stay out.
+check "wire_only links no DP codec library" bash -c '! grep -Eq "draco|meshoptimizer|libdp_codec" <<<"$1"' _ "$wire"
+check "wire_only links zstd (PackedModelInfo)" grep -q 'zstd' <<<"$wire"
 check "build_and_read links Draco through dp::codec" grep -q 'draco' <<<"$builder"
 
 echo "$pass passed, $failures failed"

@@ -6,6 +6,7 @@
 // raw bytes).
 // Seeds that are easier to write by hand are committed in tests/fuzz/corpus_*.
 #include <dp/camera.hpp>
+#include <dp/clip_table.hpp>
 #include <dp/codec.hpp>
 #include <dp/model_io.hpp>
 #include <dp/protocol/messages.hpp>
@@ -105,11 +106,17 @@ void chunk_decoder_seeds(const std::filesystem::path& dir) {
         header.bounds_max = glm::dvec3(2.0);
         if (dp::codec_has_dpq_params(header.codec)) header.dpq = dp::dpq_params_for(4.0);
         const std::span<const dp::DifferentialPoint> chunk(s.dps.data(), s.patch_first[1]);
-        const std::string name = std::string(model) + "_" + std::to_string(grid) + "_" + dp::codec_name(codecs[c]);
-        const Bytes payload = checked(dp::encode_chunk_payload(header, chunk), name);
-        Bytes seed = {std::uint8_t(c), std::uint8_t(chunk.size() & 0xFF), std::uint8_t(chunk.size() >> 8)};
-        seed.insert(seed.end(), payload.begin(), payload.end());
-        write_seed(dir, name, seed);
+        // The codec's bytes alone (store 1.3), and at grid 9 also with the clip side table (1.4, selector bit 7).
+        for (const bool clip_table : {false, true}) {
+          if (clip_table && grid != 9) continue;
+          header.version_minor = clip_table ? dp::k_clip_table_store_minor : std::uint16_t(dp::k_clip_table_store_minor - 1);
+          const std::string name = std::string(model) + "_" + std::to_string(grid) + "_" + dp::codec_name(codecs[c]) +
+                                   (clip_table ? "_clip_table" : "");
+          const Bytes payload = checked(dp::encode_chunk_payload(header, chunk), name);
+          Bytes seed = {std::uint8_t(c | (clip_table ? 0x80 : 0)), std::uint8_t(chunk.size() & 0xFF), std::uint8_t(chunk.size() >> 8)};
+          seed.insert(seed.end(), payload.begin(), payload.end());
+          write_seed(dir, name, seed);
+        }
       }
 }
 
