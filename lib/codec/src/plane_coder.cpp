@@ -38,33 +38,6 @@ ZstdContexts& contexts() {
   return ctx;
 }
 
-void put_varint(std::uint32_t v, std::vector<std::uint8_t>& out) {
-  while (v >= 0x80) {
-    out.push_back(std::uint8_t(v | 0x80));
-    v >>= 7;
-  }
-  out.push_back(std::uint8_t(v));
-}
-
-// The varint at content[pos], advancing pos; false when it runs past `end`,
-// is longer than needed or exceeds `limit`.
-bool get_varint(const std::uint8_t* content, std::size_t end, std::size_t& pos, std::uint32_t limit,
-                std::uint32_t& v) {
-  std::uint64_t value = 0;
-  for (std::size_t k = 0; k < k_max_varint_bytes; ++k) {
-    if (pos >= end) return false;
-    const std::uint8_t b = content[pos++];
-    value |= std::uint64_t(b & 0x7F) << (7 * k);
-    if ((b & 0x80) == 0) {
-      if (k > 0 && b == 0) return false; // overlong
-      if (value > limit) return false;
-      v = std::uint32_t(value);
-      return true;
-    }
-  }
-  return false;
-}
-
 Status group_error(ErrorCode code, std::size_t g, const std::string& what) {
   return make_error(code, "dpq plane group " + std::to_string(g) + ": " + what);
 }
@@ -81,7 +54,7 @@ Status split_group(const std::uint8_t* content, std::size_t size, std::size_t co
       std::uint32_t z = plane[i];
       if (z == k_escape) {
         std::uint32_t excess = 0;
-        if (!get_varint(content, size, escape, k_max_zigzag - k_escape, excess))
+        if (!get_varint(std::span(content, size), escape, excess) || excess > k_max_zigzag - k_escape)
           return group_error(ErrorCode::corrupt, g, "bad escape for value " + std::to_string(i));
         z = k_escape + excess;
       }

@@ -1,27 +1,20 @@
 #include <dp/clip_table.hpp>
 
+#include <dp/bytes.hpp>
+
 #include <string>
 
 namespace dp {
 namespace {
 
-void put_varint(std::uint64_t v, std::vector<std::uint8_t>& out) {
-  while (v >= 0x80) out.push_back(std::uint8_t(v | 0x80)), v >>= 7;
-  out.push_back(std::uint8_t(v));
-}
-
-// A varint of at most 5 bytes (32 bits) from [p, end); false when it runs
-// past end, past 32 bits, or is not the shortest encoding (so a table has
-// exactly one encoding).
+// A varint (dp::get_varint) from [p, end), advancing p past it.
 bool get_varint(const std::uint8_t*& p, const std::uint8_t* end, std::uint64_t& v) {
-  v = 0;
-  for (int shift = 0; shift < 35; shift += 7) {
-    if (p == end) return false;
-    const std::uint8_t b = *p++;
-    v |= std::uint64_t(b & 0x7f) << shift;
-    if (!(b & 0x80)) return v <= 0xffffffffu && (b != 0 || shift == 0);
-  }
-  return false;
+  std::size_t pos = 0;
+  std::uint32_t value = 0;
+  if (!dp::get_varint(std::span(p, end), pos, value)) return false;
+  p += pos;
+  v = value;
+  return true;
 }
 
 bool valid_clip(std::uint8_t c0, std::uint8_t c1) {

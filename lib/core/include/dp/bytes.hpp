@@ -24,6 +24,31 @@ std::uint64_t checksum64(std::span<const std::uint8_t> bytes);
 // (a frame header, a payload slice of a memory map and a trailer, say).
 std::uint64_t checksum64_pieces(std::span<const std::span<const std::uint8_t>> pieces);
 
+// LEB128 varints: 7 bits a byte, low bits first, the high bit set on every
+// byte but the last.
+inline void put_varint(std::uint64_t v, std::vector<std::uint8_t>& out) {
+  while (v >= 0x80) out.push_back(std::uint8_t(v | 0x80)), v >>= 7;
+  out.push_back(std::uint8_t(v));
+}
+
+// The varint at bytes[pos], advancing pos past it. False when it runs past the
+// end, holds more than 32 bits (at most 5 bytes), or is longer than its
+// shortest encoding (so every value has exactly one).
+inline bool get_varint(std::span<const std::uint8_t> bytes, std::size_t& pos, std::uint32_t& v) {
+  std::uint64_t value = 0;
+  for (int shift = 0; shift < 35; shift += 7) {
+    if (pos >= bytes.size()) return false;
+    const std::uint8_t b = bytes[pos++];
+    value |= std::uint64_t(b & 0x7f) << shift;
+    if (!(b & 0x80)) {
+      if ((b == 0 && shift > 0) || value > 0xffffffffu) return false;
+      v = std::uint32_t(value);
+      return true;
+    }
+  }
+  return false;
+}
+
 class ByteWriter {
 public:
   explicit ByteWriter(std::vector<std::uint8_t>& out) : out_(out) {}
