@@ -24,24 +24,14 @@ glm::dvec3 pca_normal(const std::vector<glm::dvec3>& points, const std::vector<N
 inline constexpr std::size_t k_orientation_neighbours = 10;
 
 // Flips normals so that neighbours agree: a minimum spanning tree (to 1/1024
-// of cost: Prim with a bucketed frontier) over the
-// k_orientation_neighbours nearest graph (built on `threads` threads) with
-// cost 1 - |n_i . n_j|, grown on one thread from the point of largest z in
-// each component (its normal turned to +z), each normal turned to agree with
-// its tree parent's. Zero normals are left as they are. Deterministic. The
-// graph's queries run in the points' order: give them in locality_order.
-void orient_by_propagation(const std::vector<glm::dvec3>& points, const PointIndex& index, std::vector<glm::dvec3>& normals,
-                           int threads);
-
-// The same over a graph already built: row i (k_orientation_neighbours
-// entries, UINT32_MAX pads) the nearest other points of i, as neighbour_graph
-// or nearest_row give it.
+// of cost: Prim with a bucketed frontier) over the graph, row i
+// (k_orientation_neighbours entries, UINT32_MAX pads) the nearest other points
+// of i as nearest_row gives them, with cost 1 - |n_i . n_j|, grown on one
+// thread from the point of largest z in each component (its normal turned to
+// +z), each normal turned to agree with its tree parent's. Zero normals are
+// left as they are. Deterministic.
 void orient_by_propagation(const std::vector<glm::dvec3>& points, const std::vector<std::uint32_t>& graph,
                            std::vector<glm::dvec3>& normals);
-
-// The orientation graph: k_orientation_neighbours nearest other points per
-// point (k-d tree queries on `threads` threads, in the points' order).
-std::vector<std::uint32_t> neighbour_graph(const std::vector<glm::dvec3>& points, const PointIndex& index, int threads);
 
 // One graph row from a neighbourhood that holds at least the k + 1 nearest
 // points of `self` (a radius query's, in any order): the k nearest other

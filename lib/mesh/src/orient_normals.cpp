@@ -1,7 +1,6 @@
 // Normal orientation by propagation over a (near) minimum spanning tree (Hoppe et al.
 // 1992): the k-nearest graph is built on every thread, the tree grown on one.
 #include "initial_normals.hpp"
-#include "parallel_for.hpp"
 
 #include <glm/geometric.hpp>
 
@@ -43,20 +42,6 @@ private:
   std::size_t lowest_ = 0, count_ = 0;
 };
 
-// Row i: the k_orientation_neighbours nearest other points of i (fewer for a small set; UINT32_MAX pads).
-std::vector<std::uint32_t> knn_graph(const std::vector<glm::dvec3>& points, const PointIndex& index, int threads) {
-  constexpr std::size_t k = k_orientation_neighbours;
-  std::vector<std::uint32_t> graph(points.size() * k, UINT32_MAX);
-  parallel_for(points.size(), threads, [&](std::size_t i) {
-    thread_local std::vector<Neighbour> nb;
-    index.nearest(points[i], k + 1, nb);
-    std::size_t n = 0;
-    for (const Neighbour& q : nb)
-      if (q.index != i && n < k) graph[i * k + n++] = q.index;
-  });
-  return graph;
-}
-
 // Grows the tree from seed, turning each reached normal to agree with its parent.
 void grow(const std::vector<std::uint32_t>& graph, std::vector<glm::dvec3>& normals, std::vector<char>& reached,
           std::uint32_t seed, BucketQueue& frontier) {
@@ -76,10 +61,6 @@ void grow(const std::vector<std::uint32_t>& graph, std::vector<glm::dvec3>& norm
 
 } // namespace
 
-std::vector<std::uint32_t> neighbour_graph(const std::vector<glm::dvec3>& points, const PointIndex& index, int threads) {
-  return knn_graph(points, index, threads);
-}
-
 void nearest_row(const std::vector<Neighbour>& neighbours, std::uint32_t self, std::uint32_t* row) {
   constexpr std::size_t k = k_orientation_neighbours;
   thread_local std::vector<Neighbour> nb;
@@ -92,11 +73,6 @@ void nearest_row(const std::vector<Neighbour>& neighbours, std::uint32_t self, s
   const std::size_t m = std::min(k, nb.size());
   std::partial_sort(nb.begin(), nb.begin() + static_cast<std::ptrdiff_t>(m), nb.end(), closer);
   for (std::size_t j = 0; j < k; ++j) row[j] = j < m ? nb[j].index : UINT32_MAX;
-}
-
-void orient_by_propagation(const std::vector<glm::dvec3>& points, const PointIndex& index, std::vector<glm::dvec3>& normals,
-                           int threads) {
-  orient_by_propagation(points, neighbour_graph(points, index, threads), normals);
 }
 
 void orient_by_propagation(const std::vector<glm::dvec3>& points, const std::vector<std::uint32_t>& graph,
