@@ -83,16 +83,11 @@ namespace {
 constexpr int k_exp_x[10] = {0, 1, 0, 2, 1, 0, 3, 2, 1, 0};
 constexpr int k_exp_y[10] = {0, 0, 1, 0, 1, 2, 0, 1, 2, 3};
 
-// The pairs (a, b) with a + b <= n, as one flat list, and a pair's place in it.
+// The pairs (a, b) with a + b <= n as one flat list (a-major, b inner): its
+// size and a pair's place in it.
 template <int n>
 struct MomentList {
   static constexpr int size = (n + 1) * (n + 2) / 2;
-  int a[size] = {}, b[size] = {};
-  constexpr MomentList() {
-    int k = 0;
-    for (int i = 0; i <= n; ++i)
-      for (int j = 0; i + j <= n; ++j) a[k] = i, b[k] = j, ++k;
-  }
   static constexpr int at(int i, int j) { // place of (i, j): rows i' < i first
     return i * (n + 1) - i * (i - 1) / 2 + j;
   }
@@ -109,26 +104,33 @@ template <int NC, int D>
 bool fit_fixed(const std::vector<glm::dvec3>& points, const std::vector<Neighbour>& neighbours, const glm::dvec3& p,
                const glm::dvec3& axis, double support, SurfaceFrame& frame, double* residual) {
   constexpr int M = 2 * D;
-  constexpr MomentList<M> lhs_list;
-  constexpr MomentList<D> rhs_list;
   glm::dvec3 t1, t2;
   tangent_basis(axis, t1, t2);
-  double moment[lhs_list.size] = {}, rhs[rhs_list.size] = {};
+  double moment[MomentList<M>::size] = {}, rhs[MomentList<D>::size] = {};
   const double inv_support = 1.0 / support, inv_support2 = inv_support * inv_support;
   int weighted = 0;
   for (const Neighbour& nb : neighbours) {
     const double s = 1 - nb.distance2 * inv_support2;
     if (!(s > 0)) continue;
     const glm::dvec3 d = (points[nb.index] - p) * inv_support;
-    const double x = glm::dot(d, t1), y = glm::dot(d, t2), w = s * s, wz = w * glm::dot(d, axis);
-    double xp[M + 1], yp[M + 1];
-    xp[0] = 1, yp[0] = 1;
+    const double x = glm::dot(d, t1), y = glm::dot(d, t2), z = glm::dot(d, axis), w = s * s;
+    // w x^a and y^b, then each moment one product: the loops below unroll to
+    // constant indices, so the powers and sums stay in registers (a table of
+    // exponents read per moment cost twice the instructions).
+    double wx[M + 1], yp[M + 1];
+    wx[0] = w, yp[0] = 1;
 #pragma GCC unroll 8
-    for (int k = 1; k <= M; ++k) xp[k] = xp[k - 1] * x, yp[k] = yp[k - 1] * y;
-#pragma GCC unroll 32
-    for (int k = 0; k < lhs_list.size; ++k) moment[k] += w * xp[lhs_list.a[k]] * yp[lhs_list.b[k]];
-#pragma GCC unroll 16
-    for (int k = 0; k < rhs_list.size; ++k) rhs[k] += wz * xp[rhs_list.a[k]] * yp[rhs_list.b[k]];
+    for (int k = 1; k <= M; ++k) wx[k] = wx[k - 1] * x, yp[k] = yp[k - 1] * y;
+    int k = 0;
+#pragma GCC unroll 8
+    for (int a = 0; a <= M; ++a)
+#pragma GCC unroll 8
+      for (int b = 0; a + b <= M; ++b) moment[k++] += wx[a] * yp[b];
+    k = 0;
+#pragma GCC unroll 8
+    for (int a = 0; a <= D; ++a)
+#pragma GCC unroll 8
+      for (int b = 0; a + b <= D; ++b) rhs[k++] += z * (wx[a] * yp[b]);
     ++weighted;
   }
   if (weighted < NC) return false;

@@ -9,12 +9,21 @@
 
 namespace dp::mesh_detail {
 
+inline constexpr std::size_t k_block = 256;
+
+// fn(begin, end) for the blocks [b * k_block, min(n, (b + 1) * k_block)), on
+// threads >= 1 threads; fn must be safe to call from several threads at once.
+template <class Fn>
+void parallel_blocks(std::size_t n, int threads, const Fn& fn) {
+  dp::parallel_for((n + k_block - 1) / k_block, unsigned(std::max(threads, 1)),
+                   [&](std::size_t b) { fn(b * k_block, std::min(n, (b + 1) * k_block)); });
+}
+
 // threads >= 1; fn must be safe to call from several threads for distinct i.
 template <class Fn>
 void parallel_for(std::size_t n, int threads, const Fn& fn) {
-  constexpr std::size_t block = 256;
-  dp::parallel_for((n + block - 1) / block, unsigned(std::max(threads, 1)), [&](std::size_t b) {
-    for (std::size_t i = b * block; i < std::min(n, (b + 1) * block); ++i) fn(i);
+  parallel_blocks(n, threads, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) fn(i);
   });
 }
 

@@ -29,10 +29,17 @@ double quantile(std::vector<double> v, double q) {
   return v[static_cast<std::size_t>(at)];
 }
 
+// Fits a pilot round makes: 1000, or a twentieth of a smaller set (at least
+// 250: the median residual and the 90th-percentile curvature of 250 fits
+// move by a few percent, and the radius by a tenth of that, s ~ (noise /
+// curvature^3)^(1/5)); three rounds of 1000 on kitten.xyz's 5,210 points
+// were 41% of its estimator's instructions.
+std::size_t pilot_points(std::size_t n) { return std::clamp<std::size_t>(n / 20, 250, 1000); }
+
 // One pilot round at s spacings: noise and curvature, the fits on `threads` threads.
 RadiusChoice pilot(const std::vector<glm::dvec3>& points, const PointIndex& index, double spacing, int degree, double s,
                    int threads) {
-  const std::size_t stride = std::max<std::size_t>(1, points.size() / 1000);
+  const std::size_t stride = std::max<std::size_t>(1, points.size() / pilot_points(points.size()));
   const std::size_t count = (points.size() + stride - 1) / stride;
   std::vector<double> residual(count, -1.0), curvature(count, 0.0);
   const std::size_t needed = degree == 3 ? 20 : 12;

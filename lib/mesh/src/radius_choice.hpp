@@ -20,7 +20,7 @@ inline constexpr double k_min_radius_spacings = 3.0;
 inline constexpr double k_max_radius_spacings = 20.0;
 
 // The radius for points with the given spacing (> 0): starting at
-// k_min_radius_spacings, up to three pilot rounds on at most 1000 points,
+// k_min_radius_spacings, up to three pilot rounds on 250 to 1000 points,
 // their fits on `threads` threads (the result does not depend on it).
 RadiusChoice choose_radius(const std::vector<glm::dvec3>& points, const PointIndex& index, double spacing, int degree,
                            int threads);
