@@ -80,13 +80,12 @@ void orient_by_propagation(const std::vector<glm::dvec3>& points, const std::vec
   std::vector<char> reached(points.size(), 0);
   for (std::size_t i = 0; i < points.size(); ++i)
     if (glm::length(normals[i]) == 0) reached[i] = 1;
-  std::vector<std::uint32_t> seeds(points.size());
-  std::iota(seeds.begin(), seeds.end(), 0u);
-  std::sort(seeds.begin(), seeds.end(), [&](std::uint32_t a, std::uint32_t b) {
-    return points[a].z > points[b].z || (points[a].z == points[b].z && a < b);
-  });
+  // Topmost first (ties by index), sorted by value rather than through the points.
+  std::vector<std::pair<double, std::uint32_t>> seeds(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) seeds[i] = {-points[i].z, std::uint32_t(i)};
+  std::sort(seeds.begin(), seeds.end());
   BucketQueue frontier;
-  for (std::uint32_t seed : seeds) {
+  for (const auto& [height, seed] : seeds) {
     if (reached[seed]) continue;
     if (normals[seed].z < 0) normals[seed] = -normals[seed];
     grow(graph, normals, reached, seed, frontier);

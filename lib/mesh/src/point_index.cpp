@@ -78,8 +78,10 @@ namespace {
 // is split at coordinate medians into 2, 4 or 8 parts, one tree each, built
 // on threads. nanoflann 1.4 builds a tree on one thread, and that build was
 // half of a 37,706-vertex mesh's instructions, serial ahead of the parallel
-// fits. The split depends on the points only, never on the thread count.
-constexpr std::size_t k_part_points = 16384;
+// fits; queries pay a few percent for the parts' borders (urban.las, 2 parts:
+// 4% more instructions in all). The split depends on the points only, never
+// on the thread count.
+constexpr std::size_t k_part_points = 4096;
 constexpr std::size_t k_max_parts = 8;
 
 struct Part {
