@@ -77,6 +77,8 @@ if [ -x "$bin/dpview" ] && [ -x "$bin/dpcompare" ]; then
     # closed mesh's rounded bottom turns away, a DP's quadric ending within its height
     # bound inside the silhouette: a few such pixels pass, a gap in the surface would not.
     check "bunny00 $view: hole pixels at most 1e-4 of the foreground" awk -v h="$holes" 'BEGIN { exit !(h <= 1e-4) }'
+    check "bunny00 $view: no hole pixel 3 px or more inside the silhouette" \
+      test "$(json_number "$build/real_bunny_$view.json" interior_hole_pixels)" -eq 0
   done
 else
   echo "bunny00: no client built (dpview, dpcompare); the PSNR bound is not checked"
