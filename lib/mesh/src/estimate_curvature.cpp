@@ -123,9 +123,6 @@ public:
     return fill_short(s_.fit_index, p, s_.radius, s_.needed, nb);
   }
 
-  // True when point k shares the run of point k - 1 (they lie within radius / 4).
-  bool continues(std::size_t k) const { return k > run_start_ && k < run_end_; }
-
 private:
   static constexpr std::size_t k_run = 16;
 
@@ -382,11 +379,12 @@ Result<CurvatureEstimate> estimate_curvature(const PointSet& set, const Estimato
       const double support = runs.of(k, end, nb);
       const glm::dvec3& start = given[order[k]];
       // Without a normal of its own, a point's first fit is made in the frame
-      // of the fit before it in its run (within radius / 4, so turned by about
-      // a quarter of the radius times the curvature, and refit past 5
-      // degrees) instead of its neighbourhood's PCA, 14% of a noisy cloud's
-      // instructions. The sign is arbitrary either way (orient_frames).
-      const bool hint = glm::length(start) == 0 && previous_ok && runs.continues(k);
+      // of the fit before it (Morton order) where that point lies within
+      // radius / 2, so turned by about half the radius times the curvature
+      // and refit past 5 degrees, instead of its neighbourhood's PCA (14% of
+      // a noisy cloud's instructions). The sign is arbitrary either way (orient_frames).
+      const bool hint = glm::length(start) == 0 && previous_ok &&
+                        glm::dot(points[k] - points[k - 1], points[k] - points[k - 1]) <= 0.25 * est.radius * est.radius;
       const bool ok = fit_point(s, params, hint ? frames[k - 1].normal : start, k, support, nb, frames[k]);
       previous_ok = ok;
       if (orient && !fit.index) mesh_detail::nearest_row(nb, std::uint32_t(k), &graph[k * row]);

@@ -62,17 +62,22 @@ void grow(const std::vector<std::uint32_t>& graph, std::vector<glm::dvec3>& norm
 } // namespace
 
 void nearest_row(const std::vector<Neighbour>& neighbours, std::uint32_t self, std::uint32_t* row) {
+  // The k best so far, kept sorted by insertion: a neighbourhood holds a few
+  // dozen points, and copying them for a partial sort cost 8% of a clean
+  // cloud's estimate.
   constexpr std::size_t k = k_orientation_neighbours;
-  thread_local std::vector<Neighbour> nb;
-  nb.clear();
-  for (const Neighbour& q : neighbours)
-    if (q.index != self) nb.push_back(q);
   const auto closer = [](const Neighbour& a, const Neighbour& b) {
     return a.distance2 < b.distance2 || (a.distance2 == b.distance2 && a.index < b.index);
   };
-  const std::size_t m = std::min(k, nb.size());
-  std::partial_sort(nb.begin(), nb.begin() + static_cast<std::ptrdiff_t>(m), nb.end(), closer);
-  for (std::size_t j = 0; j < k; ++j) row[j] = j < m ? nb[j].index : UINT32_MAX;
+  Neighbour best[k];
+  std::size_t m = 0;
+  for (const Neighbour& q : neighbours) {
+    if (q.index == self || (m == k && !closer(q, best[k - 1]))) continue;
+    std::size_t j = m < k ? m++ : k - 1;
+    for (; j > 0 && closer(q, best[j - 1]); --j) best[j] = best[j - 1];
+    best[j] = q;
+  }
+  for (std::size_t j = 0; j < k; ++j) row[j] = j < m ? best[j].index : UINT32_MAX;
 }
 
 void orient_by_propagation(const std::vector<glm::dvec3>& points, const std::vector<std::uint32_t>& graph,
