@@ -88,14 +88,15 @@ std::vector<glm::dvec3> given_normals(const PointSet& set) {
 }
 
 // Consecutive points (Morton order: close together) share one tree query: a
-// run of up to k_run points within radius / 4 of its first point p reads the
+// run of up to k_run points within radius / 2 of its first point p reads the
 // points within radius + g of p (g the run's largest offset from p), and each
 // point keeps those within radius of itself, the very set its own query
-// returns (|q - p| <= |q - x| + |x - p|). On a noisy cloud (radius 12
-// spacings) a run reads about 1.4 times the points one query does, and the
-// tree's searches, 30% of the instructions, are made a sixteenth as often.
-// Where the radius spans a few spacings (meshes, clean clouds) runs hold one
-// point and the query is the point's own.
+// returns (|q - p| <= |q - x| + |x - p|). A run reads up to 2.25 times the
+// points one query does, and scanning them costs less than the queries it
+// saves: on a noisy cloud (radius 12 spacings, runs of 16) the tree's
+// searches were 30% of the instructions; meshes and clean clouds (radius 3
+// spacings, runs of a few points) gain a few percent. (radius / 4: the same
+// within 4%.)
 class RunNeighbourhoods {
 public:
   explicit RunNeighbourhoods(const Setup& s) : s_(s) {}
@@ -128,7 +129,7 @@ private:
 
   void start(std::size_t k, std::size_t end) {
     const glm::dvec3& p = s_.points[k];
-    const double limit2 = s_.radius * s_.radius / 16;
+    const double limit2 = s_.radius * s_.radius / 4;
     double g2 = 0;
     std::size_t j = k + 1;
     for (; j < end && j - k < k_run; ++j) {
