@@ -356,16 +356,27 @@ std::uint64_t colour_key(const DifferentialPoint& dp) {
 
 bool residual_fits(double r) { return std::fabs(r) <= double(k_max_residual); }
 
+// std::round (halves away from zero) without its library call, which the
+// encoder made three times a DP: below 2^52 the conversion to int64
+// truncates exactly and x - trunc(x) is exact. A zero comes out +0, as the
+// decoder's residual does.
+double rounded(double x) {
+  if (!(std::fabs(x) < 0x1p52)) return x; // already an integer (or not finite)
+  const double t = double(std::int64_t(x));
+  const double f = x - t;
+  return f >= 0.5 ? t + 1.0 : f <= -0.5 ? t - 1.0 : t;
+}
+
 // The position residual, in steps, of a DP at `offset` from its predecessor
 // against prediction p, and the decoded tangent step (x, y) and predicted
 // height zp it leaves the decoder.
 void position_residual(const dvec3& offset, const Prediction& p, double ps, std::array<double, 3>& r, double& x,
                        double& y, double& zp) {
-  r[0] = std::round((glm::dot(offset, p.frame.u) - p.step_x) / ps);
-  r[1] = std::round((glm::dot(offset, p.frame.v) - p.step_y) / ps);
+  r[0] = rounded((glm::dot(offset, p.frame.u) - p.step_x) / ps);
+  r[1] = rounded((glm::dot(offset, p.frame.v) - p.step_y) / ps);
   x = p.step_x + ps * r[0], y = p.step_y + ps * r[1];
   zp = predicted_height(p, x, y);
-  r[2] = std::round((glm::dot(offset, p.frame.n) - zp) / ps);
+  r[2] = rounded((glm::dot(offset, p.frame.n) - zp) / ps);
 }
 
 // The curvature codes of every DP (input order), |k_v|'s clamped to |k_u|'s.
@@ -840,6 +851,23 @@ Status decode_planes(const DpqPayload& h, std::size_t header_bytes, Residuals& r
   return {};
 }
 
+// One range-coded stream into r, each residual's context as residual_context
+// picks it, the predecessor's taken from the value just decoded rather than
+// stored and read back: the context chooses the next decision's model, so it
+// sits on the decoder's serial chain. Returns r.size(), or the index of the
+// residual that is malformed or runs past the input.
+std::size_t decode_stream(detail::RangeDecoder& rc, std::span<std::int32_t> r, std::size_t stride) {
+  detail::IntModel model;
+  const auto level = [](std::int32_t v) { return v == 0 ? 0 : v == 1 || v == -1 ? 1 : 2; };
+  std::int32_t last = 1; // not 0: the first residual has context 0
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    const int ctx = stride == 0 ? int(last == 0) : (i >= 1 ? level(last) : 0) + (i >= stride ? level(r[i - stride]) : 0);
+    if (!detail::decode_int(rc, model, ctx, last) || rc.overrun()) return i;
+    r[i] = last;
+  }
+  return r.size();
+}
+
 // Entropy stage: every stream holds exactly h.count values, and they use the whole body.
 Status decode_residuals(const DpqPayload& h, std::size_t header_bytes, Residuals& res) {
   if (h.entropy == k_entropy_planes) return decode_planes(h, header_bytes, res);
@@ -851,13 +879,10 @@ Status decode_residuals(const DpqPayload& h, std::size_t header_bytes, Residuals
       continue;
     }
     res.s[s].resize(h.count);
-    detail::IntModel model;
-    for (std::uint32_t i = 0; i < h.count; ++i) {
-      if (!detail::decode_int(rc, model, residual_context(res.s[s], i, h.stride), res.s[s][i]) || rc.overrun())
-        return make_error(rc.overrun() ? ErrorCode::truncated : ErrorCode::corrupt,
-                          "dpq residual stream " + std::to_string(s) + " ends early or is malformed at DP " +
-                              std::to_string(i));
-    }
+    if (const std::size_t i = decode_stream(rc, res.s[s], h.stride); i < h.count)
+      return make_error(rc.overrun() ? ErrorCode::truncated : ErrorCode::corrupt,
+                        "dpq residual stream " + std::to_string(s) + " ends early or is malformed at DP " +
+                            std::to_string(i));
   }
   if (rc.consumed() != h.body.size())
     return make_error(ErrorCode::corrupt, "dpq residuals end after " + std::to_string(rc.consumed()) + " of " +

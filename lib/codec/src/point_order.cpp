@@ -107,6 +107,20 @@ std::vector<std::uint32_t> chain_order(std::span<const DifferentialPoint> dps) {
     if (step + 1 == n) break;
     const glm::vec3 p = dps[current].position;
     const int cx = cell_of(p, 0), cy = cell_of(p, 1), cz = cell_of(p, 2);
+    // The squared distance from p to the nearest face, with cells beyond it,
+    // of the box of cells within Chebyshev distance `shell` of (cx, cy, cz).
+    const auto searched_clearance = [&](const glm::vec3& q, int x, int y, int z, int shell) {
+      const int c[3] = {x, y, z};
+      double clearance = std::numeric_limits<double>::infinity();
+      for (int k = 0; k < 3; ++k) {
+        const double offset = double(q[k] - b.lo[k]);
+        if (c[k] - shell > 0) clearance = std::min(clearance, offset - double(c[k] - shell) * cell);
+        if (c[k] + shell < dim[k] - 1) clearance = std::min(clearance, double(c[k] + shell + 1) * cell - offset);
+      }
+      // Less a margin for the float rounding of offsets and distances.
+      clearance -= 1e-6 * largest;
+      return clearance <= 0.0 ? 0.0 : clearance * clearance * (1.0 - 1e-5);
+    };
     double best = std::numeric_limits<double>::infinity();
     std::int64_t best_i = -1;
     const auto scan = [&](int x, int y, int z) {
@@ -131,8 +145,11 @@ std::vector<std::uint32_t> chain_order(std::span<const DifferentialPoint> dps) {
             if (shell > 0 && cx + shell < dim[0]) scan(cx + shell, y, z);
           }
         }
-      // Everything in later shells is at least shell * cell away.
-      if (best_i >= 0 && std::sqrt(best) <= double(shell) * cell) break;
+      // Every DP in a later shell lies outside the cells searched so far, so
+      // at least as far away as the nearest face of their box that has cells
+      // beyond it (never less than shell * cell): a nearer best is the nearest
+      // of all, the same DP a longer search finds.
+      if (best_i >= 0 && best < searched_clearance(p, cx, cy, cz, shell)) break;
     }
     if (best_i < 0) {
       if (fallback.empty()) fallback = morton_order(dps);

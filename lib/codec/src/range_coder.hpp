@@ -51,12 +51,10 @@ public:
   void encode(BitModel& m, int bit) {
     const std::uint32_t bound = (range_ >> k_prob_bits) * m.p();
     m.update(bit);
-    if (bit == 0) {
-      range_ = bound;
-    } else {
-      low_ += bound;
-      range_ -= bound;
-    }
+    // Selects, not a branch on the bit (as in the decoder).
+    const std::uint32_t take = 0u - std::uint32_t(bit != 0);
+    low_ += bound & take;
+    range_ = (bound & ~take) | ((range_ - bound) & take);
     while (range_ < k_range_top) {
       range_ <<= 8;
       shift_low();
