@@ -287,19 +287,22 @@ Frame renormalized(const dvec3& u, const dvec3& n) {
 // frame, format 2 normalised both.
 bool apply_rotation(const Frame& pred, const RotationCode& code, double step, FrameRounding rounding, Frame& out) {
   if (code.index < 0 || code.index > 3) return false;
-  std::array<double, 4> q{};
-  double sum = 0.0;
-  for (int k = 0, j = 0; k < 4; ++k) {
-    if (k == code.index) continue;
-    q[k] = double(code.c[j++]) * step;
-    sum += q[k] * q[k];
-  }
+  // Scalars, not an array indexed by code.index (a store and reload per DP);
+  // the same operations in the same order, so the same rounding.
+  const double a = double(code.c[0]) * step, b = double(code.c[1]) * step, c = double(code.c[2]) * step;
+  const double sum = a * a + b * b + c * c;
   // The largest component is at least 1/2, so the others hold at most 3/4.
   if (!(sum <= 0.75 + 4.0 * step)) return false;
   const bool exact = rounding == FrameRounding::exact;
-  q[code.index] = std::sqrt(exact ? std::max(0.0, 1.0 - sum) : 1.0 - sum);
-  const double inv = exact ? 1.0 / std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]) : 1.0;
-  const double w = q[0] * inv, x = q[1] * inv, y = q[2] * inv, z = q[3] * inv;
+  const double largest = std::sqrt(exact ? std::max(0.0, 1.0 - sum) : 1.0 - sum);
+  double w = a, x = b, y = c, z = largest; // index 3
+  if (code.index == 0) w = largest, x = a, y = b, z = c;
+  else if (code.index == 1) x = largest, y = b, z = c;
+  else if (code.index == 2) y = largest, z = c;
+  if (exact) { // format 2 normalised the quaternion; format 3's is a unit one up to rounding
+    const double inv = 1.0 / std::sqrt(w * w + x * x + y * y + z * z);
+    w *= inv, x *= inv, y *= inv, z *= inv;
+  }
   // Columns 0 and 2 of the rotation matrix: the new u and n in the predicted frame.
   const dvec3 col_u(1 - 2 * (y * y + z * z), 2 * (x * y + z * w), 2 * (x * z - y * w));
   const dvec3 col_n(2 * (x * z + y * w), 2 * (y * z - x * w), 1 - 2 * (x * x + y * y));
