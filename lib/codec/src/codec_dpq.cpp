@@ -439,9 +439,8 @@ struct Quantizer {
     res.s[s_rot_turn][i] = turns;
     std::int32_t fine = 0;
     double step = params.frame_step;
-    const RotationCode code = rotation_within_bound(t, pf, truth, fine, step);
     Frame f;
-    apply_rotation(pf, code, step, k_written_rounding, f);
+    const RotationCode code = rotation_within_bound(t, pf, truth, fine, step, f);
     res.s[s_rot_fine][i] = fine;
     res.s[s_rot_index][i] = code.index;
     res.s[s_rot_a][i] = code.c[0], res.s[s_rot_b][i] = code.c[1], res.s[s_rot_c][i] = code.c[2];
@@ -453,26 +452,27 @@ struct Quantizer {
   // component, rebuilt from the others, amplifies their rounding by up to 2);
   // such rare DPs are coded on a 4x finer grid (fine = 1), the code nudged
   // to its best neighbour if rounding still pushes it past the bound.
+  // `decoded`: the frame the returned code rebuilds (as apply_rotation does).
   RotationCode rotation_within_bound(const DifferentialPoint& t, const Frame& pf, const Frame& truth,
-                                     std::int32_t& fine, double& step) const {
-    const auto angle_of = [&](const RotationCode& c, double st) {
-      Frame g;
+                                     std::int32_t& fine, double& step, Frame& decoded) const {
+    const auto angle_of = [&](const RotationCode& c, double st, Frame& g) {
       if (!apply_rotation(pf, c, st, k_written_rounding, g)) return std::numeric_limits<double>::infinity();
       DifferentialPoint probe = t;
       store_frame(g, probe);
       return frame_angle_radians(probe, t);
     };
     RotationCode code = rotation_code(pf, truth, step);
-    if (angle_of(code, step) <= max_angle) return code;
+    if (angle_of(code, step, decoded) <= max_angle) return code;
     fine = 1, step = params.frame_step * k_fine_frame_step;
     code = rotation_code(pf, truth, step);
     RotationCode best = code;
-    double best_angle = angle_of(code, step);
+    double best_angle = angle_of(code, step, decoded);
     for (int d = 0; d < 27 && best_angle > max_angle; ++d) {
       RotationCode c = code;
       c.c[0] += d % 3 - 1, c.c[1] += d / 3 % 3 - 1, c.c[2] += d / 9 - 1;
-      const double a = angle_of(c, step);
-      if (a < best_angle) best_angle = a, best = c;
+      Frame g;
+      const double a = angle_of(c, step, g);
+      if (a < best_angle) best_angle = a, best = c, decoded = g;
     }
     return best;
   }
