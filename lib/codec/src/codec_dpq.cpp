@@ -359,27 +359,17 @@ std::uint64_t colour_key(const DifferentialPoint& dp) {
 
 bool residual_fits(double r) { return std::fabs(r) <= double(k_max_residual); }
 
-// std::round (halves away from zero) without its library call, which the
-// encoder made three times a DP: below 2^52 the conversion to int64
-// truncates exactly and x - trunc(x) is exact. A zero comes out +0, as the
-// decoder's residual does.
-double rounded(double x) {
-  if (!(std::fabs(x) < 0x1p52)) return x; // already an integer (or not finite)
-  const double t = double(std::int64_t(x));
-  const double f = x - t;
-  return f >= 0.5 ? t + 1.0 : f <= -0.5 ? t - 1.0 : t;
-}
 
 // The position residual, in steps, of a DP at `offset` from its predecessor
 // against prediction p, and the decoded tangent step (x, y) and predicted
 // height zp it leaves the decoder.
 void position_residual(const dvec3& offset, const Prediction& p, double ps, std::array<double, 3>& r, double& x,
                        double& y, double& zp) {
-  r[0] = rounded((glm::dot(offset, p.frame.u) - p.step_x) / ps);
-  r[1] = rounded((glm::dot(offset, p.frame.v) - p.step_y) / ps);
+  r[0] = std::round((glm::dot(offset, p.frame.u) - p.step_x) / ps);
+  r[1] = std::round((glm::dot(offset, p.frame.v) - p.step_y) / ps);
   x = p.step_x + ps * r[0], y = p.step_y + ps * r[1];
   zp = predicted_height(p, x, y);
-  r[2] = rounded((glm::dot(offset, p.frame.n) - zp) / ps);
+  r[2] = std::round((glm::dot(offset, p.frame.n) - zp) / ps);
 }
 
 // The curvature codes of every DP (input order), |k_v|'s clamped to |k_u|'s.
