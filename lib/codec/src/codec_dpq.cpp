@@ -512,10 +512,14 @@ Status predict_and_quantize(std::span<const DifferentialPoint> dps, std::span<co
 // (rows near a patch's collapsed edge, places the surface bends sharply).
 // Without one: whether the predecessor's was zero (finer contexts learn too
 // slowly on the few hundred DPs of a sparse chunk).
-int residual_context(std::span<const std::int32_t> r, std::size_t i, std::size_t stride) {
-  if (stride == 0) return i >= 1 && r[i - 1] == 0 ? 1 : 0;
+// `previous` is r[i - 1] (unused for i = 0), passed in by the caller that
+// holds it in a register: in the decoder the context chooses the next
+// decision's model, so a store and reload of the value just decoded would
+// sit on its serial chain.
+inline int residual_context(std::span<const std::int32_t> r, std::size_t i, std::size_t stride, std::int32_t previous) {
+  if (stride == 0) return i >= 1 && previous == 0 ? 1 : 0;
   const auto level = [](std::int32_t v) { return v == 0 ? 0 : v == 1 || v == -1 ? 1 : 2; };
-  return (i >= 1 ? level(r[i - 1]) : 0) + (i >= stride ? level(r[i - stride]) : 0);
+  return (i >= 1 ? level(previous) : 0) + (i >= stride ? level(r[i - stride]) : 0);
 }
 
 void range_code(const Residuals& res, bool with_colour, std::size_t stride, std::vector<std::uint8_t>& out) {
@@ -523,8 +527,12 @@ void range_code(const Residuals& res, bool with_colour, std::size_t stride, std:
   for (int s = 0; s < k_stream_count; ++s) {
     if (s == s_colour && !with_colour) continue;
     detail::IntModel model;
-    for (std::size_t i = 0; i < res.s[s].size(); ++i)
-      detail::encode_int(rc, model, residual_context(res.s[s], i, stride), res.s[s][i]);
+    const std::vector<std::int32_t>& r = res.s[s];
+    std::int32_t previous = 0;
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      detail::encode_int(rc, model, residual_context(r, i, stride, previous), r[i]);
+      previous = r[i];
+    }
   }
   rc.finish();
 }
@@ -844,18 +852,13 @@ Status decode_planes(const DpqPayload& h, std::size_t header_bytes, Residuals& r
   return {};
 }
 
-// One range-coded stream into r, each residual's context as residual_context
-// picks it, the predecessor's taken from the value just decoded rather than
-// stored and read back: the context chooses the next decision's model, so it
-// sits on the decoder's serial chain. Returns r.size(), or the index of the
+// One range-coded stream into r. Returns r.size(), or the index of the
 // residual that is malformed or runs past the input.
 std::size_t decode_stream(detail::RangeDecoder& rc, std::span<std::int32_t> r, std::size_t stride) {
   detail::IntModel model;
-  const auto level = [](std::int32_t v) { return v == 0 ? 0 : v == 1 || v == -1 ? 1 : 2; };
-  std::int32_t last = 1; // not 0: the first residual has context 0
+  std::int32_t last = 0;
   for (std::size_t i = 0; i < r.size(); ++i) {
-    const int ctx = stride == 0 ? int(last == 0) : (i >= 1 ? level(last) : 0) + (i >= stride ? level(r[i - stride]) : 0);
-    if (!detail::decode_int(rc, model, ctx, last) || rc.overrun()) return i;
+    if (!detail::decode_int(rc, model, residual_context(r, i, stride, last), last) || rc.overrun()) return i;
     r[i] = last;
   }
   return r.size();
