@@ -287,19 +287,22 @@ Frame renormalized(const dvec3& u, const dvec3& n) {
 // frame, format 2 normalised both.
 bool apply_rotation(const Frame& pred, const RotationCode& code, double step, FrameRounding rounding, Frame& out) {
   if (code.index < 0 || code.index > 3) return false;
-  std::array<double, 4> q{};
-  double sum = 0.0;
-  for (int k = 0, j = 0; k < 4; ++k) {
-    if (k == code.index) continue;
-    q[k] = double(code.c[j++]) * step;
-    sum += q[k] * q[k];
-  }
+  // Scalars, not an array indexed by code.index (a store and reload per DP);
+  // the same operations in the same order, so the same rounding.
+  const double a = double(code.c[0]) * step, b = double(code.c[1]) * step, c = double(code.c[2]) * step;
+  const double sum = a * a + b * b + c * c;
   // The largest component is at least 1/2, so the others hold at most 3/4.
   if (!(sum <= 0.75 + 4.0 * step)) return false;
   const bool exact = rounding == FrameRounding::exact;
-  q[code.index] = std::sqrt(exact ? std::max(0.0, 1.0 - sum) : 1.0 - sum);
-  const double inv = exact ? 1.0 / std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]) : 1.0;
-  const double w = q[0] * inv, x = q[1] * inv, y = q[2] * inv, z = q[3] * inv;
+  const double largest = std::sqrt(exact ? std::max(0.0, 1.0 - sum) : 1.0 - sum);
+  double w = a, x = b, y = c, z = largest; // index 3
+  if (code.index == 0) w = largest, x = a, y = b, z = c;
+  else if (code.index == 1) x = largest, y = b, z = c;
+  else if (code.index == 2) y = largest, z = c;
+  if (exact) { // format 2 normalised the quaternion; format 3's is a unit one up to rounding
+    const double inv = 1.0 / std::sqrt(w * w + x * x + y * y + z * z);
+    w *= inv, x *= inv, y *= inv, z *= inv;
+  }
   // Columns 0 and 2 of the rotation matrix: the new u and n in the predicted frame.
   const dvec3 col_u(1 - 2 * (y * y + z * z), 2 * (x * y + z * w), 2 * (x * z - y * w));
   const dvec3 col_n(2 * (x * z + y * w), 2 * (y * z - x * w), 1 - 2 * (x * x + y * y));
@@ -355,6 +358,7 @@ std::uint64_t colour_key(const DifferentialPoint& dp) {
 }
 
 bool residual_fits(double r) { return std::fabs(r) <= double(k_max_residual); }
+
 
 // The position residual, in steps, of a DP at `offset` from its predecessor
 // against prediction p, and the decoded tangent step (x, y) and predicted
@@ -425,9 +429,8 @@ struct Quantizer {
     res.s[s_rot_turn][i] = turns;
     std::int32_t fine = 0;
     double step = params.frame_step;
-    const RotationCode code = rotation_within_bound(t, pf, truth, fine, step);
     Frame f;
-    apply_rotation(pf, code, step, k_written_rounding, f);
+    const RotationCode code = rotation_within_bound(t, pf, truth, fine, step, f);
     res.s[s_rot_fine][i] = fine;
     res.s[s_rot_index][i] = code.index;
     res.s[s_rot_a][i] = code.c[0], res.s[s_rot_b][i] = code.c[1], res.s[s_rot_c][i] = code.c[2];
@@ -439,26 +442,27 @@ struct Quantizer {
   // component, rebuilt from the others, amplifies their rounding by up to 2);
   // such rare DPs are coded on a 4x finer grid (fine = 1), the code nudged
   // to its best neighbour if rounding still pushes it past the bound.
+  // `decoded`: the frame the returned code rebuilds (as apply_rotation does).
   RotationCode rotation_within_bound(const DifferentialPoint& t, const Frame& pf, const Frame& truth,
-                                     std::int32_t& fine, double& step) const {
-    const auto angle_of = [&](const RotationCode& c, double st) {
-      Frame g;
+                                     std::int32_t& fine, double& step, Frame& decoded) const {
+    const auto angle_of = [&](const RotationCode& c, double st, Frame& g) {
       if (!apply_rotation(pf, c, st, k_written_rounding, g)) return std::numeric_limits<double>::infinity();
       DifferentialPoint probe = t;
       store_frame(g, probe);
       return frame_angle_radians(probe, t);
     };
     RotationCode code = rotation_code(pf, truth, step);
-    if (angle_of(code, step) <= max_angle) return code;
+    if (angle_of(code, step, decoded) <= max_angle) return code;
     fine = 1, step = params.frame_step * k_fine_frame_step;
     code = rotation_code(pf, truth, step);
     RotationCode best = code;
-    double best_angle = angle_of(code, step);
+    double best_angle = angle_of(code, step, decoded);
     for (int d = 0; d < 27 && best_angle > max_angle; ++d) {
       RotationCode c = code;
       c.c[0] += d % 3 - 1, c.c[1] += d / 3 % 3 - 1, c.c[2] += d / 9 - 1;
-      const double a = angle_of(c, step);
-      if (a < best_angle) best_angle = a, best = c;
+      Frame g;
+      const double a = angle_of(c, step, g);
+      if (a < best_angle) best_angle = a, best = c, decoded = g;
     }
     return best;
   }
@@ -508,10 +512,14 @@ Status predict_and_quantize(std::span<const DifferentialPoint> dps, std::span<co
 // (rows near a patch's collapsed edge, places the surface bends sharply).
 // Without one: whether the predecessor's was zero (finer contexts learn too
 // slowly on the few hundred DPs of a sparse chunk).
-int residual_context(std::span<const std::int32_t> r, std::size_t i, std::size_t stride) {
-  if (stride == 0) return i >= 1 && r[i - 1] == 0 ? 1 : 0;
+// `previous` is r[i - 1] (unused for i = 0), passed in by the caller that
+// holds it in a register: in the decoder the context chooses the next
+// decision's model, so a store and reload of the value just decoded would
+// sit on its serial chain.
+inline int residual_context(std::span<const std::int32_t> r, std::size_t i, std::size_t stride, std::int32_t previous) {
+  if (stride == 0) return i >= 1 && previous == 0 ? 1 : 0;
   const auto level = [](std::int32_t v) { return v == 0 ? 0 : v == 1 || v == -1 ? 1 : 2; };
-  return (i >= 1 ? level(r[i - 1]) : 0) + (i >= stride ? level(r[i - stride]) : 0);
+  return (i >= 1 ? level(previous) : 0) + (i >= stride ? level(r[i - stride]) : 0);
 }
 
 void range_code(const Residuals& res, bool with_colour, std::size_t stride, std::vector<std::uint8_t>& out) {
@@ -519,8 +527,12 @@ void range_code(const Residuals& res, bool with_colour, std::size_t stride, std:
   for (int s = 0; s < k_stream_count; ++s) {
     if (s == s_colour && !with_colour) continue;
     detail::IntModel model;
-    for (std::size_t i = 0; i < res.s[s].size(); ++i)
-      detail::encode_int(rc, model, residual_context(res.s[s], i, stride), res.s[s][i]);
+    const std::vector<std::int32_t>& r = res.s[s];
+    std::int32_t previous = 0;
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      detail::encode_int(rc, model, residual_context(r, i, stride, previous), r[i]);
+      previous = r[i];
+    }
   }
   rc.finish();
 }
@@ -840,6 +852,18 @@ Status decode_planes(const DpqPayload& h, std::size_t header_bytes, Residuals& r
   return {};
 }
 
+// One range-coded stream into r. Returns r.size(), or the index of the
+// residual that is malformed or runs past the input.
+std::size_t decode_stream(detail::RangeDecoder& rc, std::span<std::int32_t> r, std::size_t stride) {
+  detail::IntModel model;
+  std::int32_t last = 0;
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    if (!detail::decode_int(rc, model, residual_context(r, i, stride, last), last) || rc.overrun()) return i;
+    r[i] = last;
+  }
+  return r.size();
+}
+
 // Entropy stage: every stream holds exactly h.count values, and they use the whole body.
 Status decode_residuals(const DpqPayload& h, std::size_t header_bytes, Residuals& res) {
   if (h.entropy == k_entropy_planes) return decode_planes(h, header_bytes, res);
@@ -851,13 +875,10 @@ Status decode_residuals(const DpqPayload& h, std::size_t header_bytes, Residuals
       continue;
     }
     res.s[s].resize(h.count);
-    detail::IntModel model;
-    for (std::uint32_t i = 0; i < h.count; ++i) {
-      if (!detail::decode_int(rc, model, residual_context(res.s[s], i, h.stride), res.s[s][i]) || rc.overrun())
-        return make_error(rc.overrun() ? ErrorCode::truncated : ErrorCode::corrupt,
-                          "dpq residual stream " + std::to_string(s) + " ends early or is malformed at DP " +
-                              std::to_string(i));
-    }
+    if (const std::size_t i = decode_stream(rc, res.s[s], h.stride); i < h.count)
+      return make_error(rc.overrun() ? ErrorCode::truncated : ErrorCode::corrupt,
+                        "dpq residual stream " + std::to_string(s) + " ends early or is malformed at DP " +
+                            std::to_string(i));
   }
   if (rc.consumed() != h.body.size())
     return make_error(ErrorCode::corrupt, "dpq residuals end after " + std::to_string(rc.consumed()) + " of " +
