@@ -25,3 +25,11 @@ const int k_builtin_model_count = sizeof(k_builtin_models) / sizeof(k_builtin_mo
 ")
 
 dp_add_library(surface ${builtin_cpp} DEPENDS dp_core)
+# The sampler's lanes (cell_grid.cpp, frame_lanes.cpp) must round exactly as
+# the scalar evaluator and frame (patch.cpp, geometry.cpp) do: no fused
+# multiply-add in either, whatever -march a build adds. frame_lanes.cpp's
+# square roots set no errno and its selects may evaluate both sides (no
+# floating-point traps are enabled), so its lane loop vectorises; neither
+# option changes a value.
+target_compile_options(dp_surface PRIVATE -ffp-contract=off)
+set_source_files_properties(src/frame_lanes.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")

@@ -7,6 +7,8 @@
 // are not (docs/dp-method.md, section 12); it needs no trigonometry.
 #include <dp/geometry.hpp>
 
+#include "frame_lanes.hpp"
+
 #include <glm/geometric.hpp>
 
 #include <cmath>
@@ -21,12 +23,12 @@ bool finite_derivs(const SurfaceDerivatives& d) {
   return finite3(d.p) && finite3(d.pu) && finite3(d.pv) && finite3(d.puu) && finite3(d.puv) && finite3(d.pvv);
 }
 
-constexpr double k_singular_ratio = 1e-10;
-// Relative spread of the curvatures below which a point counts as an umbilic
-// and gets the deterministic frame (e1, e2).
-constexpr double k_umbilic_ratio = 1e-9;
+using detail::k_singular_ratio;
+using detail::k_umbilic_ratio;
 
 // Curvatures and directions given a unit normal n (the frame's normal).
+// frame_lanes.cpp restates this and frame_from_derivatives over lanes,
+// operation for operation: change them together.
 void principal_frame(const SurfaceDerivatives& d, const glm::dvec3& n, SurfaceFrame& f) {
   // Tangent basis: e1 along the longer partial projected into the tangent plane.
   const bool u_longer = glm::dot(d.pu, d.pu) >= glm::dot(d.pv, d.pv);

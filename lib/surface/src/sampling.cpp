@@ -2,6 +2,9 @@
 #include <dp/parallel.hpp>
 #include <dp/sampling.hpp>
 
+#include "cell_grid.hpp"
+#include "frame_lanes.hpp"
+
 #include <glm/geometric.hpp>
 
 #include <algorithm>
@@ -69,73 +72,124 @@ DifferentialPoint to_dp(const SurfaceFrame& f, const SamplingParams& params) {
   dp.dir_u = glm::vec3(f.dir_u);
   dp.dir_v = glm::vec3(f.dir_v);
   dp.k_u = float(f.k_u);
-  dp.k_v = float(f.k_v);
-  // Float rounding can reorder nearly equal magnitudes; keep |k_u| >= |k_v| exactly.
-  if (std::fabs(dp.k_v) > std::fabs(dp.k_u)) dp.k_v = std::copysign(std::fabs(dp.k_u), dp.k_v);
+  dp.k_v = detail::ordered_k_v(dp.k_u, float(f.k_v));
   dp.diffuse = params.diffuse;
   dp.specular = params.specular;
   return dp;
 }
 
-// Median distance between grid-adjacent samples (along u and along v) over
-// all patches; 0 for a 1 x 1 grid.
-double median_spacing(const SampledModel& s, std::size_t n) {
-  std::vector<float> d; // squared distances
-  d.reserve(s.dps.size() * 2);
-  for (std::size_t p = 0; p + 1 < s.patch_first.size(); ++p) {
-    const DifferentialPoint* dps = s.dps.data() + s.patch_first[p];
-    for (std::size_t i = 0; i < n; ++i)
-      for (std::size_t j = 0; j < n; ++j) {
-        const glm::vec3 x = dps[i * n + j].position;
-        if (i + 1 < n) d.push_back(glm::dot(dps[(i + 1) * n + j].position - x, dps[(i + 1) * n + j].position - x));
-        if (j + 1 < n) d.push_back(glm::dot(dps[i * n + j + 1].position - x, dps[i * n + j + 1].position - x));
-      }
-  }
-  if (d.empty()) return 0.0;
-  std::nth_element(d.begin(), d.begin() + std::ptrdiff_t(d.size() / 2), d.end());
-  return std::sqrt(double(d[d.size() / 2])); // squared distances above: the median commutes with sqrt
+// Lane l of a frame_lanes result as a DP: to_dp of the same frame, bit for bit.
+DifferentialPoint lane_dp(const detail::FrameLanes& f, std::size_t l, const SamplingParams& params) {
+  DifferentialPoint dp;
+  dp.position = glm::vec3(f.position[0][l], f.position[1][l], f.position[2][l]);
+  dp.normal = glm::vec3(f.normal[0][l], f.normal[1][l], f.normal[2][l]);
+  dp.dir_u = glm::vec3(f.dir_u[0][l], f.dir_u[1][l], f.dir_u[2][l]);
+  dp.dir_v = glm::vec3(f.dir_v[0][l], f.dir_v[1][l], f.dir_v[2][l]);
+  dp.k_u = f.k_u[l];
+  dp.k_v = f.k_v[l];
+  dp.diffuse = params.diffuse;
+  dp.specular = params.specular;
+  return dp;
 }
 
-// Half the largest distance between diagonal grid neighbours (a cell's
-// half-diagonal) over all patches; 0 for a 1 x 1 grid.
-double largest_half_diagonal(const SampledModel& s, std::size_t n) {
-  float d2 = 0.0f;
-  for (std::size_t p = 0; p + 1 < s.patch_first.size(); ++p) {
-    const DifferentialPoint* dps = s.dps.data() + s.patch_first[p];
-    for (std::size_t i = 0; i + 1 < n; ++i)
-      for (std::size_t j = 0; j + 1 < n; ++j) {
-        const glm::vec3 a = dps[i * n + j].position - dps[(i + 1) * n + j + 1].position;
-        const glm::vec3 b = dps[(i + 1) * n + j].position - dps[i * n + j + 1].position;
-        d2 = std::max({d2, glm::dot(a, a), glm::dot(b, b)});
-      }
+// The DP at (u,v) of patch pi through the scalar path, for the points the
+// lanes refuse: singular points (poles, collapsed edges) get surface_frame's
+// limit frame; a point with no finite frame, or one past float32, is an error.
+Status sample_point(const Patch& patch, std::size_t pi, double u, double v, const SurfaceDerivatives& d,
+                    const SamplingParams& params, DifferentialPoint& out) {
+  SurfaceFrame frame;
+  if (!frame_from_derivatives(d, 1, frame)) {
+    Result<SurfaceFrame> r = surface_frame(patch, u, v, 1);
+    if (!r) return make_error(r.error().code, "patch " + std::to_string(pi) + ": " + r.error().message);
+    frame = r.value();
   }
-  return 0.5 * std::sqrt(double(d2));
+  const DifferentialPoint dp = to_dp(frame, params);
+  if (!is_finite(dp))
+    return make_error(ErrorCode::non_finite, "patch " + std::to_string(pi) + ": sample at (u,v) = (" +
+                                                 std::to_string(u) + ", " + std::to_string(v) +
+                                                 ") does not fit in float32");
+  out = dp;
+  return {};
 }
 
-// Samples patch pi (of a model relative to its origin) into its n x n slots
-// of dps, u-major, and each DP's term of the volume integral into the same
-// slots of volume_terms. Touches nothing else, so patches may run concurrently.
-Status sample_patch(const Patch& patch, std::size_t pi, const SamplingParams& params,
-                    std::vector<DifferentialPoint>& dps, std::vector<double>& volume_terms) {
-  const std::size_t n = std::size_t(params.grid), first = pi * n * n;
-  const double du = (patch.u1 - patch.u0) / double(n), dv = (patch.v1 - patch.v0) / double(n);
-  return for_each_cell_centre(patch, n, [&](std::size_t i, std::size_t j, double u, double v,
-                                            const SurfaceDerivatives& d) -> Status {
-    SurfaceFrame frame;
-    if (!frame_from_derivatives(d, 1, frame)) {
-      Result<SurfaceFrame> r = surface_frame(patch, u, v, 1);
-      if (!r) return make_error(r.error().code, "patch " + std::to_string(pi) + ": " + r.error().message);
-      frame = r.value();
+// What the default delta needs from each patch: nothing (delta given), the
+// squared distances between grid-adjacent samples (their median), or the
+// largest squared distance between diagonal neighbours (the dense default).
+enum class Spacing { none, median, diagonal };
+
+// A patch's results besides its DPs.
+struct PatchSums {
+  double volume6 = 0.0;     // its DPs' terms of 3 x the signed volume, summed in DP order
+  float max_diagonal2 = 0.0f; // Spacing::diagonal: the largest squared diagonal-neighbour distance
+};
+
+// Spacing figures between row i (just sampled) and row i - 1 of a patch's
+// DPs, from the float32 positions: for Spacing::median the squared distances
+// along v within row i and along u to row i - 1 are appended at *d2.
+void row_spacing(const DifferentialPoint* dps, std::size_t n, std::size_t i, Spacing spacing, float*& d2,
+                 PatchSums& sums) {
+  const DifferentialPoint* row = dps + i * n;
+  const DifferentialPoint* prev = row - n;
+  if (spacing == Spacing::median) {
+    for (std::size_t j = 0; j + 1 < n; ++j) {
+      const glm::vec3 e = row[j + 1].position - row[j].position;
+      *d2++ = glm::dot(e, e);
     }
-    volume_terms[first + i * n + j] = glm::dot(d.p, glm::cross(d.pu, d.pv)) * du * dv;
-    const DifferentialPoint dp = to_dp(frame, params);
-    if (!is_finite(dp))
-      return make_error(ErrorCode::non_finite, "patch " + std::to_string(pi) + ": sample at (u,v) = (" +
-                                                   std::to_string(u) + ", " + std::to_string(v) +
-                                                   ") does not fit in float32");
-    dps[first + i * n + j] = dp;
-    return {};
-  });
+    if (i > 0)
+      for (std::size_t j = 0; j < n; ++j) {
+        const glm::vec3 e = row[j].position - prev[j].position;
+        *d2++ = glm::dot(e, e);
+      }
+  } else if (spacing == Spacing::diagonal && i > 0) {
+    for (std::size_t j = 0; j + 1 < n; ++j) {
+      const glm::vec3 a = prev[j].position - row[j + 1].position;
+      const glm::vec3 b = row[j].position - prev[j + 1].position;
+      sums.max_diagonal2 = std::max({sums.max_diagonal2, glm::dot(a, a), glm::dot(b, b)});
+    }
+  }
+}
+
+// Samples a patch (of a model relative to its origin) into its n x n DPs,
+// u-major (widths 0), with its sums and, for Spacing::median, its
+// 2 n (n - 1) squared spacings at d2. Touches nothing else, so patches may
+// run concurrently. Regular points go through the lanes (cell_grid.hpp,
+// frame_lanes.hpp), the rest through sample_point; either way each DP is
+// what frame_from_derivatives or surface_frame gives at the cell centre.
+Status sample_patch(const Patch& patch, std::size_t pi, const SamplingParams& params, Spacing spacing,
+                    DifferentialPoint* dps, float* d2, PatchSums& sums) {
+  constexpr std::size_t L = detail::k_lanes;
+  const std::size_t n = std::size_t(params.grid);
+  const double du = (patch.u1 - patch.u0) / double(n), dv = (patch.v1 - patch.v0) / double(n);
+  detail::CellGrid grid(patch, n);
+  detail::DerivativeLanes d;
+  detail::FrameLanes f;
+  for (std::size_t i = 0; i < n; ++i) {
+    grid.set_row(i);
+    DifferentialPoint* row = dps + i * n;
+    for (std::size_t b = 0; b < grid.blocks(); ++b) {
+      grid.evaluate(b, d);
+      detail::frame_lanes(d, f);
+      const std::size_t j0 = b * L, lanes = std::min(L, n - j0);
+      for (std::size_t l = 0; l < lanes; ++l) {
+        sums.volume6 += f.volume[l] * du * dv;
+        if (f.check[l] == 0.0) row[j0 + l] = lane_dp(f, l, params);
+        else if (Status s = sample_point(patch, pi, grid.u(i), grid.v(j0 + l), detail::lane_derivatives(d, l),
+                                         params, row[j0 + l]);
+                 !s)
+          return s;
+      }
+    }
+    row_spacing(dps, n, i, spacing, d2, sums);
+  }
+  return {};
+}
+
+// The median of the squared spacings, square-rooted (the median commutes
+// with sqrt); 0 when there are none (a 1 x 1 grid).
+double median_spacing(std::vector<float>& d2) {
+  if (d2.empty()) return 0.0;
+  std::nth_element(d2.begin(), d2.begin() + std::ptrdiff_t(d2.size() / 2), d2.end());
+  return std::sqrt(double(d2[d2.size() / 2]));
 }
 
 // A clip must never take away the DP's own patch: the centre-line test of
@@ -226,35 +280,45 @@ Result<SampledModel> sample_model(const Model& world, const SamplingParams& para
   const std::size_t n = std::size_t(params.grid), patches = model.patches.size();
   out.dps.resize(patches * n * n);
   for (std::size_t pi = 0; pi < patches; ++pi) out.patch_first.push_back(std::uint32_t(pi * n * n));
-  // Each DP's term of the volume integral is kept and summed afterwards in
-  // DP order, so the sum (and the orientation it decides) is bit for bit the
-  // serial one whatever the threads.
-  std::vector<double> volume_terms(out.dps.size());
+  out.patch_first.push_back(std::uint32_t(out.dps.size()));
+  const Spacing spacing = params.delta > 0.0 ? Spacing::none : params.dense ? Spacing::diagonal : Spacing::median;
+  const std::size_t spacings = spacing == Spacing::median ? 2 * n * (n - 1) : 0; // per patch
+  std::vector<float> d2(patches * spacings);
+  // Each patch sums its own volume terms in DP order, and the patches' sums
+  // are added in patch order, so the sum (and the orientation it decides) is
+  // the same whatever the threads.
+  std::vector<PatchSums> sums(patches);
   std::vector<Status> status(patches);
   parallel_for(
       patches, default_thread_count(),
-      [&](std::size_t pi) { status[pi] = sample_patch(model.patches[pi], pi, params, out.dps, volume_terms); },
+      [&](std::size_t pi) {
+        status[pi] = sample_patch(model.patches[pi], pi, params, spacing, out.dps.data() + out.patch_first[pi],
+                                  d2.data() + pi * spacings, sums[pi]);
+      },
       [&](std::size_t handed_out) { report(progress, double(handed_out) / double(patches)); });
   for (Status& st : status)
     if (!st) return st.error();
   double volume6 = 0.0; // 3 x signed volume, by the divergence theorem: sum of p . (pu x pv) du dv
-  for (double t : volume_terms) volume6 += t;
-  out.patch_first.push_back(std::uint32_t(out.dps.size()));
+  float max_diagonal2 = 0.0f;
+  for (const PatchSums& ps : sums) volume6 += ps.volume6, max_diagonal2 = std::max(max_diagonal2, ps.max_diagonal2);
 
-  out.delta = params.delta > 0.0 ? params.delta
-              : params.dense   ? k_dense_delta_margin * largest_half_diagonal(out, n)
-                               : k_default_delta_spacings * median_spacing(out, n);
+  // Half the largest diagonal (a cell's half-diagonal) for the dense default.
+  out.delta = spacing == Spacing::none       ? params.delta
+              : spacing == Spacing::diagonal ? k_dense_delta_margin * (0.5 * std::sqrt(double(max_diagonal2)))
+                                             : k_default_delta_spacings * median_spacing(d2);
   if (!(out.delta > 0.0) || !std::isfinite(out.delta))
     return make_error(ErrorCode::degenerate, "model has zero extent; give delta explicitly");
-  for (DifferentialPoint& dp : out.dps) {
-    dp.lambda_u = half_width(dp.k_u, out.epsilon, out.delta);
-    dp.lambda_v = half_width(dp.k_v, out.epsilon, out.delta);
-  }
   out.signed_volume = volume6 / 3.0;
   out.flipped = params.orientation == Orientation::flip ||
                 (params.orientation == Orientation::outward && out.signed_volume < 0.0);
-  if (out.flipped)
-    for (DifferentialPoint& dp : out.dps) flip_orientation(dp);
+  parallel_for(patches, default_thread_count(), [&](std::size_t pi) {
+    for (std::size_t k = out.patch_first[pi]; k < out.patch_first[pi + 1]; ++k) {
+      DifferentialPoint& dp = out.dps[k];
+      dp.lambda_u = half_width(dp.k_u, out.epsilon, out.delta);
+      dp.lambda_v = half_width(dp.k_v, out.epsilon, out.delta);
+      if (out.flipped) flip_orientation(dp);
+    }
+  });
   if (params.clip_edges) clip_sampled(world, model, params, out);
   return out;
 }

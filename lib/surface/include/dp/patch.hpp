@@ -73,30 +73,6 @@ void evaluate_grid(const Patch& patch, std::span<const double> us, std::span<con
 void evaluate_grid_first(const Patch& patch, std::span<const double> us, std::span<const double> vs,
                          std::span<SurfaceDerivatives> out);
 
-// Visits the n x n cell centres of the patch's domain, u-major:
-// visit(i, j, u, v, derivatives) returns a Status, and the first error stops
-// the walk. Evaluates 16 rows at a time (evaluate_grid computes each point
-// alone, so the blocks change no bit), so its scratch is 16 n derivatives,
-// not n^2, whatever the grid.
-template <class Visit>
-Status for_each_cell_centre(const Patch& patch, std::size_t n, Visit&& visit) {
-  constexpr std::size_t k_block_rows = 16;
-  std::vector<double> us(n), vs(n);
-  const double du = (patch.u1 - patch.u0) / double(n), dv = (patch.v1 - patch.v0) / double(n);
-  for (std::size_t i = 0; i < n; ++i) us[i] = patch.u0 + (double(i) + 0.5) * du;
-  for (std::size_t j = 0; j < n; ++j) vs[j] = patch.v0 + (double(j) + 0.5) * dv;
-  std::vector<SurfaceDerivatives> derivs(std::min(n, k_block_rows) * n);
-  for (std::size_t i0 = 0; i0 < n; i0 += k_block_rows) {
-    const std::size_t rows = std::min(k_block_rows, n - i0);
-    evaluate_grid(patch, std::span<const double>(us).subspan(i0, rows), vs,
-                  std::span<SurfaceDerivatives>(derivs).first(rows * n));
-    for (std::size_t i = i0; i < i0 + rows; ++i)
-      for (std::size_t j = 0; j < n; ++j)
-        if (Status s = visit(i, j, us[i], vs[j], derivs[(i - i0) * n + j]); !s) return s;
-  }
-  return {};
-}
-
 // A model: a named list of patches, in file order.
 struct Model {
   std::string name;
