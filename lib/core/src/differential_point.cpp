@@ -14,11 +14,9 @@ bool is_finite(const DifferentialPoint& dp) {
   return true;
 }
 
-float half_width(float curvature, double epsilon, double delta) {
-  const double a = std::sqrt(2.0 * epsilon - epsilon * epsilon);
-  const double k = std::fabs(double(curvature));
-  return float(k * delta <= a ? delta : a / k);
-}
+HalfWidths::HalfWidths(double epsilon, double delta_) : a(std::sqrt(2.0 * epsilon - epsilon * epsilon)), delta(delta_) {}
+
+float half_width(float curvature, double epsilon, double delta) { return HalfWidths(epsilon, delta)(curvature); }
 
 int clip_code_for(float extent, float lambda) {
   if (!(lambda > 0.0f) || !(extent < lambda)) return 0;

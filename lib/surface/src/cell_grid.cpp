@@ -74,7 +74,7 @@ namespace {
 typedef double V4 __attribute__((vector_size(4 * sizeof(double))));
 
 // The homogeneous sums of one block for `coords` coordinates:
-// sums[e][c][l] = sum over k of basis[d(e)][k][l] * row[r(e)][c][first[l] + k],
+// sums[e][c * L + l] = sum over k of basis[d(e)][k][l] * row[r(e)][c][first[l] + k],
 // e in patch.cpp's order (D00 ... D02), each sum from zero in term order.
 // basis: the block's column basis (derivative order d at d * terms * L);
 // row: CellGrid::row_. SameSpan: every lane reads the same row values, so
@@ -82,7 +82,7 @@ typedef double V4 __attribute__((vector_size(4 * sizeof(double))));
 template <bool SameSpan>
 [[gnu::always_inline]] inline void contract_lanes(const double* basis, const int* first, std::size_t terms,
                                                   const double* row, std::size_t cv, std::size_t coords,
-                                                  double (&sums)[6][4][L]) {
+                                                  double* const (&sums)[6]) {
   const std::size_t dm = terms * L;
   for (std::size_t l = 0; l < L; l += 4) {
     std::size_t f[4];
@@ -112,9 +112,10 @@ template <bool SameSpan>
         a11 += m1 * x1;
         a20 += m0 * x2;
       }
-      std::memcpy(&sums[D00][c][l], &a00, sizeof a00), std::memcpy(&sums[D10][c][l], &a10, sizeof a10);
-      std::memcpy(&sums[D01][c][l], &a01, sizeof a01), std::memcpy(&sums[D20][c][l], &a20, sizeof a20);
-      std::memcpy(&sums[D11][c][l], &a11, sizeof a11), std::memcpy(&sums[D02][c][l], &a02, sizeof a02);
+      const std::size_t o = c * L + l;
+      std::memcpy(sums[D00] + o, &a00, sizeof a00), std::memcpy(sums[D10] + o, &a10, sizeof a10);
+      std::memcpy(sums[D01] + o, &a01, sizeof a01), std::memcpy(sums[D20] + o, &a20, sizeof a20);
+      std::memcpy(sums[D11] + o, &a11, sizeof a11), std::memcpy(sums[D02] + o, &a02, sizeof a02);
     }
   }
 }
@@ -124,7 +125,7 @@ template <bool SameSpan>
 __attribute__((target_clones("avx2", "default"))) void contract(const double* basis, const int* first,
                                                                   bool same_span, std::size_t terms,
                                                                   const double* row, std::size_t cv,
-                                                                  std::size_t coords, double (&sums)[6][4][L]) {
+                                                                  std::size_t coords, double* const (&sums)[6]) {
   if (same_span) contract_lanes<true>(basis, first, terms, row, cv, coords, sums);
   else contract_lanes<false>(basis, first, terms, row, cv, coords, sums);
 }
@@ -134,16 +135,16 @@ __attribute__((target_clones("avx2", "default"))) void contract(const double* ba
 // A polynomial patch's sums are its derivatives; a rational one's go through
 // rational_derivatives' quotient rule (patch.cpp), lane by lane.
 void CellGrid::evaluate(std::size_t b, DerivativeLanes& out) const {
-  const bool rational = patch_.rational;
-  double h[6][4][L];
-  contract(&col_basis_[b * 3 * terms_ * L], &col_first_[b * L], same_span_[b] != 0, terms_, row_.data(),
-           std::size_t(patch_.count_v), rational ? 4 : 3, h);
-  if (!rational) {
-    std::memcpy(out.p, h[D00], sizeof out.p), std::memcpy(out.pu, h[D10], sizeof out.pu);
-    std::memcpy(out.pv, h[D01], sizeof out.pv), std::memcpy(out.puu, h[D20], sizeof out.puu);
-    std::memcpy(out.puv, h[D11], sizeof out.puv), std::memcpy(out.pvv, h[D02], sizeof out.pvv);
+  const double* basis = &col_basis_[b * 3 * terms_ * L];
+  const std::size_t cv = std::size_t(patch_.count_v);
+  if (!patch_.rational) {
+    double* const sums[6] = {out.p[0], out.pu[0], out.pv[0], out.puu[0], out.puv[0], out.pvv[0]}; // D00 ... D02
+    contract(basis, &col_first_[b * L], same_span_[b] != 0, terms_, row_.data(), cv, 3, sums);
     return;
   }
+  double h[6][4][L];
+  double* const sums[6] = {h[0][0], h[1][0], h[2][0], h[3][0], h[4][0], h[5][0]};
+  contract(basis, &col_first_[b * L], same_span_[b] != 0, terms_, row_.data(), cv, 4, sums);
   for (std::size_t l = 0; l < L; ++l) {
     const double wu = h[D10][3][l], wv = h[D01][3][l];
     const double wuu = h[D20][3][l], wuv = h[D11][3][l], wvv = h[D02][3][l];

@@ -87,15 +87,16 @@ __attribute__((target_clones("avx2", "default"))) void frame_lanes(const Derivat
              ny + nz + dir_u[0][l] + dir_u[1][l] + dir_u[2][l] + dir_v[0][l] + dir_v[1][l] + dir_v[2][l] + k_u[l] +
              k_v[l];
   }
+  // float32 fields; a value past float32's range turns infinite here (unit
+  // vectors cannot, so only the position and curvatures are checked). One
+  // plain loop per array, so each vectorises.
+  for (std::size_t c = 0; c < 3; ++c) {
+    for (std::size_t l = 0; l < L; ++l) f.position[c][l] = float(d.p[c][l]);
+    for (std::size_t l = 0; l < L; ++l) f.normal[c][l] = float(normal[c][l]);
+    for (std::size_t l = 0; l < L; ++l) f.dir_u[c][l] = float(dir_u[c][l]);
+    for (std::size_t l = 0; l < L; ++l) f.dir_v[c][l] = float(dir_v[c][l]);
+  }
   for (std::size_t l = 0; l < L; ++l) {
-    // float32 fields; a value past float32's range turns infinite here (unit
-    // vectors cannot, so only the position and curvatures are checked).
-    for (std::size_t c = 0; c < 3; ++c) {
-      f.position[c][l] = float(d.p[c][l]);
-      f.normal[c][l] = float(normal[c][l]);
-      f.dir_u[c][l] = float(dir_u[c][l]);
-      f.dir_v[c][l] = float(dir_v[c][l]);
-    }
     const float ku = float(k_u[l]), kv = float(k_v[l]);
     f.k_u[l] = ku;
     f.k_v[l] = ordered_k_v(ku, kv);

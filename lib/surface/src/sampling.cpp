@@ -78,17 +78,16 @@ DifferentialPoint to_dp(const SurfaceFrame& f, const SamplingParams& params) {
   return dp;
 }
 
-// Lane l of a frame_lanes result as a DP: to_dp of the same frame, bit for bit.
-DifferentialPoint lane_dp(const detail::FrameLanes& f, std::size_t l, const SamplingParams& params) {
-  DifferentialPoint dp;
+// Lane l of a frame_lanes result as a DP: to_dp of the same frame, bit for
+// bit. proto: a DP with everything else (colours, zero widths and clips) set.
+DifferentialPoint lane_dp(const detail::FrameLanes& f, std::size_t l, const DifferentialPoint& proto) {
+  DifferentialPoint dp = proto;
   dp.position = glm::vec3(f.position[0][l], f.position[1][l], f.position[2][l]);
   dp.normal = glm::vec3(f.normal[0][l], f.normal[1][l], f.normal[2][l]);
   dp.dir_u = glm::vec3(f.dir_u[0][l], f.dir_u[1][l], f.dir_u[2][l]);
   dp.dir_v = glm::vec3(f.dir_v[0][l], f.dir_v[1][l], f.dir_v[2][l]);
   dp.k_u = f.k_u[l];
   dp.k_v = f.k_v[l];
-  dp.diffuse = params.diffuse;
-  dp.specular = params.specular;
   return dp;
 }
 
@@ -163,6 +162,9 @@ Status sample_patch(const Patch& patch, std::size_t pi, const SamplingParams& pa
   detail::CellGrid grid(patch, n);
   detail::DerivativeLanes d;
   detail::FrameLanes f;
+  DifferentialPoint proto;
+  proto.diffuse = params.diffuse;
+  proto.specular = params.specular;
   for (std::size_t i = 0; i < n; ++i) {
     grid.set_row(i);
     DifferentialPoint* row = dps + i * n;
@@ -172,7 +174,7 @@ Status sample_patch(const Patch& patch, std::size_t pi, const SamplingParams& pa
       const std::size_t j0 = b * L, lanes = std::min(L, n - j0);
       for (std::size_t l = 0; l < lanes; ++l) {
         sums.volume6 += f.volume[l] * du * dv;
-        if (f.check[l] == 0.0) row[j0 + l] = lane_dp(f, l, params);
+        if (f.check[l] == 0.0) row[j0 + l] = lane_dp(f, l, proto);
         else if (Status s = sample_point(patch, pi, grid.u(i), grid.v(j0 + l), detail::lane_derivatives(d, l),
                                          params, row[j0 + l]);
                  !s)
@@ -311,11 +313,12 @@ Result<SampledModel> sample_model(const Model& world, const SamplingParams& para
   out.signed_volume = volume6 / 3.0;
   out.flipped = params.orientation == Orientation::flip ||
                 (params.orientation == Orientation::outward && out.signed_volume < 0.0);
+  const HalfWidths width(out.epsilon, out.delta);
   parallel_for(patches, default_thread_count(), [&](std::size_t pi) {
     for (std::size_t k = out.patch_first[pi]; k < out.patch_first[pi + 1]; ++k) {
       DifferentialPoint& dp = out.dps[k];
-      dp.lambda_u = half_width(dp.k_u, out.epsilon, out.delta);
-      dp.lambda_v = half_width(dp.k_v, out.epsilon, out.delta);
+      dp.lambda_u = width(dp.k_u);
+      dp.lambda_v = width(dp.k_v);
       if (out.flipped) flip_orientation(dp);
     }
   });

@@ -4,6 +4,7 @@
 
 #include <glm/vec3.hpp>
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <type_traits>
@@ -78,6 +79,17 @@ inline constexpr std::size_t k_raw_dp_bytes = 62;
 // model units. Deterministic: the same inputs give bit-identical results, so
 // decoders recompute widths instead of storing them.
 float half_width(float curvature, double epsilon, double delta);
+
+// half_width at one (epsilon, delta) for many curvatures, with a computed
+// once: HalfWidths(epsilon, delta)(k) == half_width(k, epsilon, delta) bit for bit.
+struct HalfWidths {
+  HalfWidths(double epsilon, double delta);
+  float operator()(float curvature) const {
+    const double k = std::fabs(double(curvature));
+    return float(k * delta <= a ? delta : a / k);
+  }
+  double a, delta;
+};
 
 // True when every float of the DP is finite.
 bool is_finite(const DifferentialPoint& dp);
