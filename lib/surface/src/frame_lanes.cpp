@@ -82,16 +82,19 @@ __attribute__((target_clones("avx2", "default"))) void frame_lanes(const Derivat
     dir_u[0][l] = swap ? d2x : d1x, dir_u[1][l] = swap ? d2y : d1y, dir_u[2][l] = swap ? d2z : d1z;
     dir_v[0][l] = swap ? -d1x : d2x, dir_v[1][l] = swap ? -d1y : d2y, dir_v[2][l] = swap ? -d1z : d2z;
     normal[0][l] = nx, normal[1][l] = ny, normal[2][l] = nz;
+    // One float32 store here makes the vectoriser take eight lanes per
+    // iteration (two interleaved registers of doubles under AVX2), which hides
+    // the latency of the chain of square roots and divisions (5% in a same-run A/B).
+    f.position[0][l] = float(px), f.position[1][l] = float(py), f.position[2][l] = float(pz);
     // What frame_from_derivatives checks: every input, then every output.
     sum[l] = px + py + pz + ux + uy + uz + vx + vy + vz + uux + uuy + uuz + uvx + uvy + uvz + vvx + vvy + vvz + nx +
              ny + nz + dir_u[0][l] + dir_u[1][l] + dir_u[2][l] + dir_v[0][l] + dir_v[1][l] + dir_v[2][l] + k_u[l] +
              k_v[l];
   }
-  // float32 fields; a value past float32's range turns infinite here (unit
-  // vectors cannot, so only the position and curvatures are checked). One
-  // plain loop per array, so each vectorises.
+  // The other float32 fields; a value past float32's range turns infinite
+  // (unit vectors cannot, so only the position and curvatures are checked).
+  // One plain loop per array, so each vectorises.
   for (std::size_t c = 0; c < 3; ++c) {
-    for (std::size_t l = 0; l < L; ++l) f.position[c][l] = float(d.p[c][l]);
     for (std::size_t l = 0; l < L; ++l) f.normal[c][l] = float(normal[c][l]);
     for (std::size_t l = 0; l < L; ++l) f.dir_u[c][l] = float(dir_u[c][l]);
     for (std::size_t l = 0; l < L; ++l) f.dir_v[c][l] = float(dir_v[c][l]);

@@ -9,6 +9,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <cstring>
 #include <span>
 #include <string>
 
@@ -78,17 +80,18 @@ DifferentialPoint to_dp(const SurfaceFrame& f, const SamplingParams& params) {
   return dp;
 }
 
-// Lane l of a frame_lanes result as a DP: to_dp of the same frame, bit for
-// bit. proto: a DP with everything else (colours, zero widths and clips) set.
-DifferentialPoint lane_dp(const detail::FrameLanes& f, std::size_t l, const DifferentialPoint& proto) {
-  DifferentialPoint dp = proto;
+// Writes lane l of a frame_lanes result as a DP: to_dp of the same frame, bit
+// for bit. proto: a DP with everything else (zero widths, colours, no clip) set.
+void write_lane_dp(const detail::FrameLanes& f, std::size_t l, const DifferentialPoint& proto, DifferentialPoint& dp) {
+  static_assert(offsetof(DifferentialPoint, k_v) + sizeof(float) == offsetof(DifferentialPoint, lambda_u));
   dp.position = glm::vec3(f.position[0][l], f.position[1][l], f.position[2][l]);
   dp.normal = glm::vec3(f.normal[0][l], f.normal[1][l], f.normal[2][l]);
   dp.dir_u = glm::vec3(f.dir_u[0][l], f.dir_u[1][l], f.dir_u[2][l]);
   dp.dir_v = glm::vec3(f.dir_v[0][l], f.dir_v[1][l], f.dir_v[2][l]);
   dp.k_u = f.k_u[l];
   dp.k_v = f.k_v[l];
-  return dp;
+  constexpr std::size_t rest = offsetof(DifferentialPoint, lambda_u); // widths, colours, clip
+  std::memcpy(reinterpret_cast<char*>(&dp) + rest, reinterpret_cast<const char*>(&proto) + rest, sizeof dp - rest);
 }
 
 // The DP at (u,v) of patch pi through the scalar path, for the points the
@@ -174,7 +177,7 @@ Status sample_patch(const Patch& patch, std::size_t pi, const SamplingParams& pa
       const std::size_t j0 = b * L, lanes = std::min(L, n - j0);
       for (std::size_t l = 0; l < lanes; ++l) {
         sums.volume6 += f.volume[l] * du * dv;
-        if (f.check[l] == 0.0) row[j0 + l] = lane_dp(f, l, proto);
+        if (f.check[l] == 0.0) write_lane_dp(f, l, proto, row[j0 + l]);
         else if (Status s = sample_point(patch, pi, grid.u(i), grid.v(j0 + l), detail::lane_derivatives(d, l),
                                          params, row[j0 + l]);
                  !s)
