@@ -8,8 +8,10 @@
 #include <glm/geometric.hpp>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <cstring>
 #include <span>
 #include <string>
@@ -189,12 +191,26 @@ Status sample_patch(const Patch& patch, std::size_t pi, const SamplingParams& pa
   return {};
 }
 
-// The median of the squared spacings, square-rooted (the median commutes
-// with sqrt); 0 when there are none (a 1 x 1 grid).
-double median_spacing(std::vector<float>& d2) {
+// The median of the squared spacings (the element nth_element would put at
+// size / 2), square-rooted (the median commutes with sqrt); 0 when there are
+// none (a 1 x 1 grid). A radix select on the float bits, which order like
+// the values for non-negative floats: the high 16 bits, then the low 16 of
+// the values sharing them; two passes, where nth_element takes several over
+// an array of hundreds of megabytes at grid 700.
+double median_spacing(const std::vector<float>& d2) {
   if (d2.empty()) return 0.0;
-  std::nth_element(d2.begin(), d2.begin() + std::ptrdiff_t(d2.size() / 2), d2.end());
-  return std::sqrt(double(d2[d2.size() / 2]));
+  auto bits = [](float x) { return std::bit_cast<std::uint32_t>(x); };
+  std::vector<std::size_t> count(std::size_t(1) << 16, 0);
+  for (float x : d2) ++count[bits(x) >> 16];
+  std::size_t rank = d2.size() / 2; // of the median, among the values left
+  std::uint32_t high = 0;
+  while (rank >= count[high]) rank -= count[high++];
+  std::fill(count.begin(), count.end(), 0);
+  for (float x : d2)
+    if (bits(x) >> 16 == high) ++count[bits(x) & 0xffffu];
+  std::uint32_t low = 0;
+  while (rank >= count[low]) rank -= count[low++];
+  return std::sqrt(double(std::bit_cast<float>(high << 16 | low)));
 }
 
 // A clip must never take away the DP's own patch: the centre-line test of
