@@ -7,6 +7,8 @@
 
 #include <glm/geometric.hpp>
 
+#include <sys/mman.h>
+
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -191,6 +193,22 @@ Status sample_patch(const Patch& patch, std::size_t pi, const SamplingParams& pa
   return {};
 }
 
+// Faults [p, p + bytes) in with one call (Linux's MADV_POPULATE_WRITE)
+// instead of one page fault per 4 KiB page on first touch: a grid-700 model's
+// DPs are over a gigabyte (4% less CPU time at grid 700, same-run A/B). Only a
+// hint: nothing changes where it is refused or unsupported. (Huge pages,
+// MADV_HUGEPAGE, were tried: their zeroing took longer on this host.)
+void prefault(void* p, std::size_t bytes) {
+#ifdef MADV_POPULATE_WRITE
+  constexpr std::uintptr_t page = 4096;
+  const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(p) + page - 1) & ~(page - 1);
+  const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(page - 1);
+  if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_POPULATE_WRITE);
+#else
+  (void)p, (void)bytes;
+#endif
+}
+
 // The median of the squared spacings (the element nth_element would put at
 // size / 2), square-rooted (the median commutes with sqrt); 0 when there are
 // none (a 1 x 1 grid). A radix select on the float bits, which order like
@@ -299,12 +317,17 @@ Result<SampledModel> sample_model(const Model& world, const SamplingParams& para
   out.epsilon = params.epsilon;
 
   const std::size_t n = std::size_t(params.grid), patches = model.patches.size();
+  out.dps.reserve(patches * n * n);
+  prefault(out.dps.data(), patches * n * n * sizeof(DifferentialPoint));
   out.dps.resize(patches * n * n);
   for (std::size_t pi = 0; pi < patches; ++pi) out.patch_first.push_back(std::uint32_t(pi * n * n));
   out.patch_first.push_back(std::uint32_t(out.dps.size()));
   const Spacing spacing = params.delta > 0.0 ? Spacing::none : params.dense ? Spacing::diagonal : Spacing::median;
   const std::size_t spacings = spacing == Spacing::median ? 2 * n * (n - 1) : 0; // per patch
-  std::vector<float> d2(patches * spacings);
+  std::vector<float> d2;
+  d2.reserve(patches * spacings);
+  prefault(d2.data(), patches * spacings * sizeof(float));
+  d2.resize(patches * spacings);
   // Each patch sums its own volume terms in DP order, and the patches' sums
   // are added in patch order, so the sum (and the orientation it decides) is
   // the same whatever the threads.
