@@ -24,7 +24,7 @@ SurfaceDerivatives lane_derivatives(const DerivativeLanes& d, std::size_t l) {
 }
 
 CellGrid::CellGrid(const Patch& patch, std::size_t n)
-    : patch_(patch), n_(n), blocks_((n + L - 1) / L), terms_(std::size_t(patch.degree_v) + 1), us_(n), vs_(n),
+    : patch_(patch), blocks_((n + L - 1) / L), terms_(std::size_t(patch.degree_v) + 1), us_(n), vs_(n),
       col_basis_(blocks_ * 3 * terms_ * L), col_first_(blocks_ * L), same_span_(blocks_),
       row_(3 * 4 * std::size_t(patch.count_v)) {
   const double du = (patch.u1 - patch.u0) / double(n), dv = (patch.v1 - patch.v0) / double(n);

@@ -47,7 +47,7 @@ public:
 
 private:
   const Patch& patch_;
-  std::size_t n_ = 0, blocks_ = 0, terms_ = 0; // terms_: degree_v + 1
+  std::size_t blocks_ = 0, terms_ = 0; // terms_: degree_v + 1
   std::vector<double> us_, vs_;
   // Column basis, block b, derivative order d, term k, lane l at
   // ((b * 3 + d) * terms_ + k) * k_lanes + l.
