@@ -21,7 +21,7 @@ namespace detail {
 // 16 rows of derivatives at a time (144 B a point; first derivatives only,
 // all a normal needs): they are only needed until the normal is taken, so the scratch stays a few MB at any grid
 // instead of 144 B per sample. The (u, v) of a cell centre is computed as
-// for_each_cell_centre computes it, so the points are sampling's own.
+// the sampler computes it (u0 + (i + 0.5) du), so the points are sampling's own.
 Status sample_surface_rect(const Patch& patch, std::size_t n, bool flip, std::size_t r0, std::size_t r1,
                            std::size_t c0, std::size_t c1, std::vector<SurfaceSample>& out) {
   constexpr std::size_t k_block_rows = 16;
