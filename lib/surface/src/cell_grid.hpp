@@ -33,7 +33,7 @@ public:
   // The patch must pass validate_patch; n >= 1. The patch must outlive the grid.
   CellGrid(const Patch& patch, std::size_t n);
 
-  // Cell centre parameters: u0 + (i + 0.5) (u1 - u0) / n, as for_each_cell_centre.
+  // Cell centre parameters: u0 + (i + 0.5) (u1 - u0) / n (coverage.cpp uses the same).
   double u(std::size_t i) const { return us_[i]; }
   double v(std::size_t j) const { return vs_[j]; }
   // Column blocks of k_lanes per row: ceil(n / k_lanes).
