@@ -591,7 +591,10 @@ std::vector<Candidate> candidates_for(std::span<const DifferentialPoint> dps, Dp
     const detail::PointOrder po = kind == DpqOrder::input    ? detail::PointOrder::input
                                   : kind == DpqOrder::morton ? detail::PointOrder::morton
                                                              : detail::PointOrder::chain;
-    const std::vector<std::uint32_t> order = detail::point_order(dps, po);
+    // With `best`, chain order is left to the caller (needs_order), which
+    // computes it only where it may be chosen.
+    std::vector<std::uint32_t> order;
+    if (kind != DpqOrder::chain || request != DpqOrder::best) order = detail::point_order(dps, po);
     out.push_back({kind, order, 0, 0});
     if (kind == DpqOrder::input && stride != 0)
       for (std::uint8_t predictor : k_grid_predictors) out.push_back({kind, order, stride, predictor});
@@ -599,8 +602,25 @@ std::vector<Candidate> candidates_for(std::span<const DifferentialPoint> dps, Dp
   return out;
 }
 
-// The most DPs estimated_bits looks at per candidate.
-constexpr std::size_t k_estimate_samples = 2048;
+// A `best` chain candidate whose order is not computed yet.
+bool needs_order(const Candidate& c) { return c.kind == DpqOrder::chain && c.order.empty(); }
+
+// The most DPs estimated_bits looks at per candidate (fewer than 512 DPs: all
+// of them). 2048 before: 256 leaves the default teapot store and dense grid
+// 70 byte-identical and grid 28 0.1% larger (2.637 against 2.634 B/DP).
+constexpr std::size_t k_estimate_samples = 256;
+
+std::size_t estimate_step(std::size_t n) { return std::max<std::size_t>(1, n / k_estimate_samples); }
+// How many DPs estimated_bits looks at: 1, 1 + step, ... below n.
+std::uint64_t estimate_samples(std::size_t n) { return n <= 1 ? 0 : (n - 2) / estimate_step(n) + 1; }
+
+// Best order estimates only consider chain order when sampling order's best
+// candidate is estimated above this many bits a sampled DP: chain order (a
+// nearest-neighbour search, about 30% of the default store's encode time) won
+// on no chunk of the shipped sets below about 55 (default teapot store: every
+// chunk it won estimated 60 to 85 in sampling order; dense grids 70 and 28
+// never chose it), and skipping it there leaves those stores byte-identical.
+constexpr std::uint64_t k_chain_worthwhile_bits = 30;
 
 // About the bits the range coder spends on one residual: its Elias-gamma
 // length. (The empirical entropy of each stream, tried instead, chose worse
@@ -639,7 +659,7 @@ std::uint64_t estimated_bits(const Candidate& c, const DpqParams& params, std::s
   const std::size_t n = ordered.size();
   if (n == 0) return 0;
   const Decoded d{ordered, ou, ov, c.stride, c.predictor, to_d(ordered[0].position)};
-  const std::size_t step = std::max<std::size_t>(1, n / k_estimate_samples);
+  const std::size_t step = estimate_step(n);
   std::uint64_t bits = 0;
   for (std::size_t i = 1; i < n; i += step) {
     const Prediction p = predict(d, i);
@@ -734,13 +754,17 @@ Status encode_dpq(std::span<const DifferentialPoint> dps, const DpqParams& param
   }
 
   const CurvatureCodes codes = curvature_codes(dps, params.curvature_floor);
-  const std::vector<Candidate> candidates = candidates_for(dps, options.order);
+  std::vector<Candidate> candidates = candidates_for(dps, options.order);
   std::size_t chosen = 0;
   if (!options.exhaustive && candidates.size() > 1) {
     std::uint64_t fewest = std::numeric_limits<std::uint64_t>::max();
     std::vector<DifferentialPoint> ordered;
     std::vector<std::int32_t> ou, ov;
     for (std::size_t k = 0; k < candidates.size(); ++k) {
+      if (needs_order(candidates[k])) { // ordered only where sampling order codes poorly
+        if (fewest <= k_chain_worthwhile_bits * estimate_samples(dps.size())) continue;
+        candidates[k].order = detail::point_order(dps, detail::PointOrder::chain);
+      }
       if (k == 0 || candidates[k].kind != candidates[k - 1].kind) { // the sampling-order candidates share one order
         const std::vector<std::uint32_t>& order = candidates[k].order;
         ordered.resize(dps.size()), ou.resize(dps.size()), ov.resize(dps.size());
@@ -752,6 +776,9 @@ Status encode_dpq(std::span<const DifferentialPoint> dps, const DpqParams& param
       if (bits < fewest) fewest = bits, chosen = k;
     }
   }
+  for (std::size_t k = 0; k < candidates.size(); ++k)
+    if (needs_order(candidates[k]) && (options.exhaustive || k == chosen))
+      candidates[k].order = detail::point_order(dps, detail::PointOrder::chain);
   std::vector<std::uint8_t> best;
   Residuals res;
   std::vector<DifferentialPoint> decoded;
