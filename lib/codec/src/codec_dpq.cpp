@@ -605,10 +605,11 @@ std::vector<Candidate> candidates_for(std::span<const DifferentialPoint> dps, Dp
 // A `best` chain candidate whose order is not computed yet.
 bool needs_order(const Candidate& c) { return c.kind == DpqOrder::chain && c.order.empty(); }
 
-// The most DPs estimated_bits looks at per candidate (fewer than 512 DPs: all
-// of them). 2048 before: 256 leaves the default teapot store and dense grid
-// 70 byte-identical and grid 28 0.1% larger (2.637 against 2.634 B/DP).
-constexpr std::size_t k_estimate_samples = 256;
+// The most DPs estimated_bits looks at per candidate. Measured with 256:
+// dense grid 70 byte-identical and its encode 1.2x faster, but `dpbuild
+// teapot` 1.8% larger (89,486 against 87,939 B: its hierarchy's larger
+// irregular chunks choose worse) and grid 28 0.1%; 1024 costs the same 1.8%.
+constexpr std::size_t k_estimate_samples = 2048;
 
 std::size_t estimate_step(std::size_t n) { return std::max<std::size_t>(1, n / k_estimate_samples); }
 // How many DPs estimated_bits looks at: 1, 1 + step, ... below n.
