@@ -502,6 +502,25 @@ TEST(Dpq, DenseGridIsCodedInRows) {
                                           << " B/DP";
 }
 
+// `best` orders a chunk as a chain only where sampling order estimates poorly:
+// a shuffled patch (sampling order a random walk over the surface) must still
+// get the chain, no larger than asking for it, and decode within the bounds.
+TEST(Dpq, BestChoosesTheChainForAShuffledPatch) {
+  Chunk c = sample_chunk(builtin_model("teapot").value(), 30, Codec::dpq);
+  for (std::size_t i = c.dps.size() - 1; i > 0; --i) // a fixed permutation (LCG), no std::shuffle's unspecified order
+    std::swap(c.dps[i], c.dps[(i * 2654435761u + 12345u) % (i + 1)]);
+  std::vector<std::uint8_t> best, chain;
+  ASSERT_TRUE(encode_dpq(c.dps, c.header.dpq, {DpqOrder::best}, best).ok());
+  ASSERT_TRUE(encode_dpq(c.dps, c.header.dpq, {DpqOrder::chain}, chain).ok());
+  EXPECT_EQ(best[1], std::uint8_t(DpqOrder::chain));
+  EXPECT_EQ(best.size(), chain.size());
+  std::vector<DifferentialPoint> out(c.dps.size());
+  ASSERT_TRUE(decode_dpq(best, c.header.dpq, c.header.epsilon, c.header.delta, out).ok());
+  CompareStats st;
+  compare_dps(c.dps, out, 1e-3 / diagonal(c.header), st);
+  expect_within_bounds(st, c.header);
+}
+
 TEST(Decoders, DpqRefusesBadRowStride) {
   const Chunk c = sample_chunk(builtin_model("teapot").value(), 12, Codec::dpq);
   const std::vector<std::uint8_t> payload = encode_chunk_payload(c.header, c.dps).value();

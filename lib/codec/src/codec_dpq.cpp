@@ -617,10 +617,10 @@ std::uint64_t estimate_samples(std::size_t n) { return n <= 1 ? 0 : (n - 2) / es
 
 // Best order estimates only consider chain order when sampling order's best
 // candidate is estimated above this many bits a sampled DP: chain order (a
-// nearest-neighbour search, about 30% of the default store's encode time) won
-// on no chunk of the shipped sets below about 55 (default teapot store: every
-// chunk it won estimated 60 to 85 in sampling order; dense grids 70 and 28
-// never chose it), and skipping it there leaves those stores byte-identical.
+// nearest-neighbour search, 19% of the default store's encode instructions) was
+// chosen on the default teapot store only where sampling order estimated
+// about 60 or more, on dense grids never; skipping it below 30 leaves every
+// teapot store tested byte-identical (bench/results/codecs.md).
 constexpr std::uint64_t k_chain_worthwhile_bits = 30;
 
 // About the bits the range coder spends on one residual: its Elias-gamma
