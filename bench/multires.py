@@ -6,6 +6,7 @@ emulated link, for four views of each model.
 
   bench/multires.py [--bin build/bin] [--out DIR] [--cache DIR] [--smoke]
                     [NAME=HIERARCHY.dps ...]
+  bench/multires.py --local [--single SINGLE.dps] NAME=HIERARCHY.dps ...
 
 The link: the benchmark re-runs itself in a network namespace of its own
 (`unshare -n`), whose loopback carries the kernel's token bucket (`tc ...
@@ -22,6 +23,13 @@ first frame with no hole inside the reference silhouette. Writes frames.csv,
 views.csv, run.json, summary.md and one PSNR-against-bytes plot per model
 (gnuplot) into --out. --smoke builds two tiny hierarchies itself (seconds).
 Nothing here asserts a speed: the seconds are one run's, on a loaded machine.
+
+--local streams nothing: per view, the hierarchy's local cut at --sse 1
+(`dpview --store`, what a finished stream draws: the streamed cut equals
+the local cut) and the full-detail picture (--single's store, else the
+hierarchy at --sse 0.001: every node in view at its finest) against the
+reference render, and the cut's bytes. Prints one JSON line a view; minutes
+where the streamed run takes an hour.
 """
 import argparse
 import csv
@@ -477,6 +485,32 @@ def report(out):
     summary_md(out, meta, meta["views"])
 
 
+def local(args):
+    """--local: the final cut's picture against full detail, per view, without streaming."""
+    for name, store in (x.split("=", 1) for x in args.stores):
+        store_bytes = run_json([os.path.join(args.bin, "dpinfo"), store, "--json"])["file_bytes"]
+        work = tempfile.mkdtemp(prefix="multires-local.")
+        for i in args.views:
+            label, select, w, h = VIEWS[i]
+            sel = view_camera(args, store, select, w, h)
+            cam = camera_args(sel, w, h)
+            pics = {k: os.path.join(work, f"{i}-{k}.png") for k in ("reference", "cut", "full")}
+            render(args, store, cam, pics["reference"], "reference")
+            run([os.path.join(args.bin, "dpview"), "--store", store, "--headless", *cam, "--sse", "1", "--out", pics["cut"]])
+            full = ["--store", args.single] if args.single else ["--store", store, "--sse", "0.001"]
+            run([os.path.join(args.bin, "dpview"), *full, "--headless", *cam, "--out", pics["full"]])
+            cut, fullc = compare(args, pics["cut"], pics["reference"]), compare(args, pics["full"], pics["reference"])
+            print(json.dumps({"model": name, "view": label, "cut_dps": sel["cut_dps"], "cut_bytes": sel["cut_bytes"],
+                              "cut_of_store": sel["cut_bytes"] / store_bytes, "fetch_bytes": sel["fetch_bytes"],
+                              "fetch_of_store": sel["fetch_fraction_of_store"],
+                              "cut_psnr": cut["psnr_foreground"], "full_psnr": fullc["psnr_foreground"],
+                              "cut_vs_full_db": cut["psnr_foreground"] - fullc["psnr_foreground"],
+                              "cut_holes": cut["hole_pixels"], "full_detail": "single" if args.single else "sse 0.001"}),
+                  flush=True)
+        if not args.keep:
+            shutil.rmtree(work)
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("stores", nargs="*", help="NAME=HIERARCHY.dps (default with --smoke: two tiny ones, built)")
@@ -496,6 +530,9 @@ def main():
     p.add_argument("--keep", action="store_true", help="keep the frames (the work folder is printed)")
     p.add_argument("--report", action="store_true",
                    help="rewrite summary.md and the plots of --out from its run.json and frames.csv")
+    p.add_argument("--local", action="store_true",
+                   help="no stream: each view's local cut and full-detail picture against the reference (JSON lines)")
+    p.add_argument("--single", help="with --local: the full-detail store (default: the hierarchy at --sse 0.001)")
     p.add_argument("--in-namespace", action="store_true", help=argparse.SUPPRESS)
     args = p.parse_args()
     if not args.stores and not args.smoke and not args.report:
@@ -506,6 +543,8 @@ def main():
     args.bin, args.out, args.cache = (os.path.abspath(x) for x in (args.bin, args.out, args.cache))
     if args.report:
         return report(args.out)
+    if args.local:
+        return local(args)
     if args.in_namespace or args.no_namespace:
         return inside(args)
     # A network namespace of our own (root, or user namespaces): the whole run happens inside it.

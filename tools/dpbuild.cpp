@@ -77,6 +77,11 @@ int main(int argc, char** argv) {
   app.add_option("--level-delta-factor", hierarchy.delta_factor,
                  "levels of detail: delta grows, and the sampling grid shrinks, by this from a level to the next coarser one")
       ->capture_default_str()->check(CLI::Range(1.25, 8.0));
+  double shading_degrees = 0.0;
+  app.add_option("--level-shading-degrees", shading_degrees,
+                 "levels of detail: refine a node also while its DPs, whose shading normals stray more than this many "
+                 "degrees (RMS) from the surface's, are over the pixel threshold wide (0: the geometric deviation alone)")
+      ->capture_default_str()->check(CLI::Range(0.0, 90.0));
   app.add_flag("!--within-patches", simplify_params.across_patches,
                "simplify each patch on its own (default: DPs may cover neighbouring patches)");
   app.add_option("--witness-density", simplify_params.witness_density,
@@ -142,6 +147,7 @@ int main(int argc, char** argv) {
   options.hierarchy = levels != 1 && !no_simplify;
   hierarchy.levels = levels;
   hierarchy.max_node_dps = 2 * hierarchy.target_node_dps;
+  hierarchy.normal_error_reference = shading_degrees * M_PI / 180.0;
   options.hierarchy_params = hierarchy;
   dp::tools::ProgressBar bar("dpbuild", !quiet, dp::tools::ProgressBar::stderr_is_terminal());
   dp::Result<dp::BuiltStore> built = dp::build_store(model.value(), options, [&bar](dp::BuildStage stage, double f) {
@@ -158,7 +164,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "dpbuild: %zu levels built node by node in %.3f s%s; DPs per level, coarse to fine:",
                  b.level_dps.size(), seconds_simplify, s.flipped ? ", normals flipped outward" : "");
     for (std::uint64_t n : b.level_dps) std::fprintf(stderr, " %llu", (unsigned long long)n);
-    std::fprintf(stderr, " (finest: %zu sampled)\n", sampled_dps);
+    std::fprintf(stderr, " (finest: %zu sampled); shading error per level, RMS degrees:", sampled_dps);
+    for (double d : b.level_normal_error_degrees) std::fprintf(stderr, " %.3g", d);
+    std::fprintf(stderr, "\n");
   } else if (!quiet) {
     std::fprintf(stderr, "dpbuild: %zu DPs sampled in %.3f s (%.2f M DPs/s)%s\n", sampled_dps, seconds_sample,
                  double(sampled_dps) / seconds_sample * 1e-6, s.flipped ? ", normals flipped outward" : "");
@@ -235,6 +243,7 @@ int main(int argc, char** argv) {
         {"seconds_encode", b.seconds_encode},
         {"dps_per_second_sample", seconds_sample > 0 ? double(sampled_dps) / seconds_sample : 0.0},
         {"levels", b.level_dps.empty() ? nlohmann::json::array({s.dps.size()}) : nlohmann::json(b.level_dps)},
+        {"level_normal_error_degrees", nlohmann::json(b.level_normal_error_degrees)},
     };
     if (check) j["check"] = check_json;
     std::cout << j.dump() << "\n";

@@ -7,21 +7,6 @@
 
 namespace dp::render {
 
-double arcsin_ratio(double x) {
-  x = std::clamp(x, -1.0, 1.0);
-  const double x2 = x * x;
-  if (std::fabs(x) < 1e-4) return 1.0 + x2 / 6.0 + 3.0 * x2 * x2 / 40.0;
-  return std::asin(x) / x;
-}
-
-glm::dvec3 map_normal(double U, double V, double rho) {
-  const double d = std::sqrt(U * U + V * V);
-  if (!(d > 0.0)) return {0.0, 0.0, 1.0};
-  const double w = (U * U + rho * V * V) / d;
-  const double a = arcsin_ratio(w);
-  return glm::normalize(glm::dvec3(-a * U, -a * rho * V, 1.0));
-}
-
 double map_u_extent(double epsilon) { return std::sqrt(2.0 * epsilon - epsilon * epsilon); }
 
 double layer_rho(int layer, int count) { return -1.0 + 2.0 * double(layer) / double(count - 1); }

@@ -3,7 +3,9 @@
 // as one level; every level of a patch model's hierarchy, and a cut mixing
 // levels, is hole-free against the true surface at 4 x the finest grid; a
 // DP set without patches builds a valid hierarchy whose every level covers
-// the set; a saturated coarsest level is dropped when the levels are picked.
+// the set; a saturated coarsest level is dropped when the levels are picked;
+// each node's shading error is measured against the true surface's normals
+// and, when weighted, raises the node's selection error.
 #include "../lib/error_code.hpp"
 #include "mesh_fixtures.hpp"
 #include <dp/clip_table.hpp>
@@ -21,6 +23,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
 namespace dp {
@@ -281,6 +284,82 @@ TEST(Hierarchy, SaturatedCoarsestLevelDroppedWhenLevelsArePicked) {
   EXPECT_GT(double(lf[0]) * four.hierarchy_params.delta_factor, double(lf[1])) << "the level the rule drops";
   // The levels kept are the same build: the picked hierarchy is the four less their coarsest.
   EXPECT_EQ(std::vector<std::uint64_t>(lf.begin() + 1, lf.end()), lp);
+}
+
+// The shading normal model against an exact sphere (dp-method.md section 11:
+// 1.57 degrees at the edge of an epsilon-0.1 rectangle), and its error as a length.
+TEST(Hierarchy, ShadingNormalErrorOfASphereDp) {
+  const double radius = 2.0, a = std::sqrt(2.0 * 0.1 - 0.01);
+  DifferentialPoint dp;
+  dp.position = {0.0f, 0.0f, float(radius)};
+  dp.k_u = dp.k_v = float(-1.0 / radius); // outward normal, convex
+  dp.lambda_u = dp.lambda_v = float(a * radius);
+  const auto at = [&](double theta) {
+    const glm::vec3 n(float(std::sin(theta)), 0.0f, float(std::cos(theta)));
+    return SurfaceSample{float(radius) * n, n};
+  };
+  EXPECT_NEAR(shading_normal_error(dp, at(0.0)), 0.0, 1e-6);
+  // At the rectangle's edge u = a R: the model tilts by atan(theta), the sphere by theta.
+  const double edge = std::asin(a);
+  EXPECT_NEAR(shading_normal_error(dp, at(edge)), edge - std::atan(edge), 1e-5);
+  EXPECT_NEAR(shading_normal_error(dp, at(edge)) * 180.0 / M_PI, 1.57, 0.01);
+  EXPECT_LT(shading_normal_error(dp, at(0.5 * edge)), shading_normal_error(dp, at(edge)));
+
+  HierarchyParams off, on;
+  on.normal_error_reference = 0.02;
+  const std::vector<DifferentialPoint> dps{dp, dp};
+  EXPECT_EQ(shading_error_length(dps, 0.04f, off), 0.0f) << "off: the deviation alone";
+  EXPECT_NEAR(shading_error_length(dps, 0.04f, on), a * radius, 1e-6) << "over the reference: the half-width";
+  EXPECT_EQ(shading_error_length(dps, 0.01f, on), 0.0f) << "under the reference";
+  EXPECT_EQ(shading_error_length({}, 0.04f, on), 0.0f);
+}
+
+// Every node of a teapot hierarchy measures its shading error at its check
+// points: finite, and larger at the coarse levels (larger rectangles, larger
+// epsilon) than at the finest; weighted, it raises the selection error of
+// the nodes whose DPs turn their normals most, and the table stays valid.
+TEST(Hierarchy, ShadingErrorMeasuredAndWeighted) {
+  const Model teapot = builtin_model("teapot").value();
+  SamplingParams sampling;
+  sampling.grid = 40;
+  HierarchyParams params;
+  params.target_node_dps = 256;
+  params.max_node_dps = 512;
+  const Hierarchy plain = build_patch_hierarchy(teapot, sampling, SimplifyParams{}, params).value();
+  ASSERT_GE(plain.levels.size(), 2u);
+  const auto rms = [](const HierarchyLevel& level) {
+    double s = 0, n = 0;
+    for (const HierarchyNode& node : level.nodes) {
+      s += double(node.normal_error) * node.normal_error * double(node.dps.size());
+      n += double(node.dps.size());
+    }
+    return std::sqrt(s / n);
+  };
+  for (const HierarchyLevel& level : plain.levels)
+    for (const HierarchyNode& node : level.nodes) {
+      EXPECT_TRUE(std::isfinite(node.normal_error) && node.normal_error >= 0.0f);
+      EXPECT_GE(node.geometric_error, node.deviation);
+    }
+  EXPECT_GT(rms(plain.levels.front()), 2.0 * rms(plain.levels.back()));
+  for (const HierarchyNode& node : plain.levels.back().nodes) EXPECT_EQ(node.geometric_error, node.deviation);
+
+  params.normal_error_reference = 0.5 * M_PI / 180.0;
+  const Hierarchy weighted = build_patch_hierarchy(teapot, sampling, SimplifyParams{}, params).value();
+  ASSERT_EQ(weighted.levels.size(), plain.levels.size());
+  int raised = 0;
+  for (std::size_t l = 0; l < weighted.levels.size(); ++l) {
+    ASSERT_EQ(weighted.levels[l].nodes.size(), plain.levels[l].nodes.size()) << "the same DPs, only the error differs";
+    for (std::size_t k = 0; k < weighted.levels[l].nodes.size(); ++k) {
+      const HierarchyNode& n = weighted.levels[l].nodes[k];
+      EXPECT_EQ(n.deviation, plain.levels[l].nodes[k].deviation);
+      EXPECT_EQ(n.normal_error, plain.levels[l].nodes[k].normal_error);
+      EXPECT_GE(n.geometric_error, shading_error_length(n.dps, n.normal_error, params));
+      raised += n.geometric_error > plain.levels[l].nodes[k].geometric_error;
+    }
+  }
+  EXPECT_GT(raised, 0);
+  const StoreContents contents = hierarchy_store_contents(weighted, "teapot", Codec::dpq).value();
+  EXPECT_TRUE(check_hierarchy(contents.chunks, std::uint32_t(weighted.levels.size())).ok());
 }
 
 // A simplified mesh's DPs (a jittered torus through the estimator, the

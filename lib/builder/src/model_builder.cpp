@@ -1,7 +1,9 @@
 #include <dp/model_builder.hpp>
 #include <dp/store_builder.hpp>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 
 namespace dp {
 namespace {
@@ -50,7 +52,13 @@ Result<BuiltStore> build_hierarchy_store(const Model& model, const BuildOptions&
   if (!h) return h.error();
   const HierarchyLevel& finest = h.value().levels.back();
   out.sampled_dps = finest.sampled_dps;
-  for (const HierarchyLevel& l : h.value().levels) out.level_dps.push_back(level_dp_count(l));
+  for (const HierarchyLevel& l : h.value().levels) {
+    out.level_dps.push_back(level_dp_count(l));
+    double squares = 0;
+    for (const HierarchyNode& n : l.nodes) squares += double(n.normal_error) * n.normal_error * double(n.dps.size());
+    const double dps = double(std::max<std::uint64_t>(out.level_dps.back(), 1));
+    out.level_normal_error_degrees.push_back(std::sqrt(squares / dps) * 180.0 / M_PI);
+  }
   for (const HierarchyNode& node : finest.nodes) out.stored.dps.insert(out.stored.dps.end(), node.dps.begin(), node.dps.end());
   out.stored.patch_first = {0, std::uint32_t(out.stored.dps.size())};
   out.stored.epsilon = finest.epsilon;

@@ -16,6 +16,7 @@
 #include <dp/parallel.hpp>
 
 #include <glm/common.hpp>
+#include <glm/geometric.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -34,6 +35,29 @@ struct Region {
 };
 
 
+// The shading error is measured at every this many-th check point.
+constexpr std::size_t k_normal_stride = 29;
+
+// The mean squared shading error at y of the DPs covering it, radians^2;
+// -1 when none covers y. Where rectangles overlap, which one the renderer
+// draws at a pixel is decided by depths that differ by little more than
+// their standing off the surface (shaders.cpp), so any of them may be drawn:
+// measured, the DP whose centre is nearest y has almost no error (0.006
+// degrees RMS over most nodes of the teapot's grid-700 level 4, drawn 5.5 dB
+// below the finest level).
+double covering_normal_error_squared(const PointGrid& grid, std::span<const DifferentialPoint> kept,
+                                     const SurfaceSample& y, const CoverageTolerance& tol) {
+  double sum = 0;
+  int count = 0;
+  grid.near(y.position, [&](std::uint32_t i) {
+    if (!covers(kept[i], y, tol)) return;
+    const double e = shading_normal_error(kept[i], y);
+    sum += e * e;
+    ++count;
+  });
+  return count > 0 ? sum / count : -1.0;
+}
+
 // Quadtree cells smaller than this (a 2^-12 of the domain) are not split further.
 constexpr double k_min_cell = 1.0 / 4096.0;
 
@@ -44,6 +68,8 @@ struct BuiltNode {
   std::vector<float> u, v;         // per DP: its sample's normalised (u,v)
   std::uint32_t parent = k_no_parent;
   std::uint64_t sampled = 0; // DPs sampled before simplification
+  double normal_error_squares = 0; // shading_normal_error^2 summed over the check points measured
+  std::uint64_t normal_error_points = 0;
 };
 
 struct LevelSettings {
@@ -224,11 +250,21 @@ Status PatchHierarchyBuilder::fill_holes(const Model& sub, const Region& r, cons
   const Model relative = relative_to(sub, origin_);
   std::vector<std::vector<SurfaceSample>> uncovered(relative.patches.size());
   std::vector<Status> status(relative.patches.size());
+  std::vector<double> squares(relative.patches.size(), 0.0);
+  std::vector<std::uint64_t> measured(relative.patches.size(), 0);
   parallel_for(relative.patches.size(), default_thread_count(), [&](std::size_t p) {
     std::vector<SurfaceSample> points;
     if (status[p] = sample_surface(relative.patches[p], check, flipped_, points); !status[p]) return;
     std::int64_t last = -1; // neighbouring points are mostly covered by the same DP
-    for (const SurfaceSample& y : points) {
+    for (std::size_t k = 0; k < points.size(); ++k) {
+      const SurfaceSample& y = points[k];
+      // Every k_normal_stride-th point also measures the shading error
+      // (a prime, so the points measured do not line up in columns).
+      if (k % k_normal_stride == 0)
+        if (const double e2 = covering_normal_error_squared(grid, kept, y, tol); e2 >= 0.0) {
+          squares[p] += e2;
+          ++measured[p];
+        }
       if (last >= 0 && covers(kept[std::size_t(last)], y, tol)) continue;
       last = grid.find(y.position, [&](std::uint32_t i) { return covers(kept[i], y, tol); });
       if (last < 0) uncovered[p].push_back(y);
@@ -236,6 +272,8 @@ Status PatchHierarchyBuilder::fill_holes(const Model& sub, const Region& r, cons
   }, [](std::size_t) {});
   for (std::size_t p = 0; p < relative.patches.size(); ++p) {
     if (!status[p]) return status[p];
+    b.normal_error_squares += squares[p];
+    b.normal_error_points += measured[p];
     for (const SurfaceSample& y : uncovered[p]) {
       bool hit = false;
       for (std::size_t i = kept_count; !hit && i < b.dps.size(); ++i) hit = covers(b.dps[i], y, tol);
@@ -383,6 +421,9 @@ Result<Hierarchy> PatchHierarchyBuilder::run(const ProgressFn& progress) {
       n.patch_id = order_[b.region.first];
       n.parent = b.parent;
       for (const DifferentialPoint& dp : b.dps) n.geometric_error = std::max(n.geometric_error, dp_geometric_error(dp, out.epsilon));
+      n.normal_error = b.normal_error_points ? float(std::sqrt(b.normal_error_squares / double(b.normal_error_points))) : 0.0f;
+      n.deviation = n.geometric_error;
+      n.geometric_error = std::max(n.geometric_error, shading_error_length(n.dps, n.normal_error, params_));
       out.nodes.push_back(std::move(n));
     }
     h.levels.push_back(std::move(out));

@@ -1,5 +1,7 @@
 #include <dp/differential_point.hpp>
 
+#include <glm/geometric.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -18,6 +20,30 @@ float half_width(float curvature, double epsilon, double delta) {
   const double a = std::sqrt(2.0 * epsilon - epsilon * epsilon);
   const double k = std::fabs(double(curvature));
   return float(k * delta <= a ? delta : a / k);
+}
+
+double arcsin_ratio(double x) {
+  x = std::clamp(x, -1.0, 1.0);
+  const double x2 = x * x;
+  if (std::fabs(x) < 1e-4) return 1.0 + x2 / 6.0 + 3.0 * x2 * x2 / 40.0;
+  return std::asin(x) / x;
+}
+
+glm::dvec3 map_normal(double U, double V, double rho) {
+  const double d = std::sqrt(U * U + V * V);
+  if (!(d > 0.0)) return {0.0, 0.0, 1.0};
+  const double w = (U * U + rho * V * V) / d;
+  const double a = arcsin_ratio(w);
+  return glm::normalize(glm::dvec3(-a * U, -a * rho * V, 1.0));
+}
+
+glm::vec3 model_normal(const DifferentialPoint& dp, float u, float v) {
+  const double k_u = dp.k_u;
+  const bool flat = std::fabs(k_u) * std::max(dp.lambda_u, dp.lambda_v) < 1e-6;
+  if (flat) return dp.normal;
+  const double rho = std::clamp(double(dp.k_v) / k_u, -1.0, 1.0);
+  const glm::dvec3 n = map_normal(k_u * u, k_u * v, rho);
+  return glm::vec3(glm::normalize(n.x * glm::dvec3(dp.dir_u) + n.y * glm::dvec3(dp.dir_v) + n.z * glm::dvec3(dp.normal)));
 }
 
 int clip_code_for(float extent, float lambda) {

@@ -19,6 +19,8 @@
 // by the shader: s = (U / a + 1) / 2, t = (q (1 + |rho_l|) + 1) / 2, q = V / (|V| + a).
 #pragma once
 
+#include <dp/differential_point.hpp>
+
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
@@ -27,11 +29,12 @@
 
 namespace dp::render {
 
-// n_m(U, V; rho) as above, unit length, double precision.
-glm::dvec3 map_normal(double U, double V, double rho);
-
-// arcsin(x) / x for x in [-1, 1] (clamped), with its series near 0.
-double arcsin_ratio(double x);
+// n_m(U, V; rho) as above, unit length, double precision, and arcsin(x) / x
+// for x in [-1, 1] (clamped), with its series near 0: the DP's normal model
+// lives with the DP (differential_point.hpp), which the builder's shading
+// error measures too.
+using dp::arcsin_ratio;
+using dp::map_normal;
 
 struct NormalMapParams {
   int count = 256; // layers (rho values), >= 2

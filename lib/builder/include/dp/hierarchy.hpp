@@ -49,13 +49,21 @@ struct HierarchyParams {
   // times the finest grid (the holes check's density) and takes back a
   // sampled DP where a check point is left uncovered; 0 skips the check.
   int check_grid_multiple = 4;
+  // Radians: a node whose DPs' shading normals stray more than this (RMS)
+  // from the surface's is refined while its DPs are over the pixel threshold
+  // wide (shading_error_length); 0 leaves the geometric deviation alone.
+  double normal_error_reference = 0.0;
 };
 
 struct HierarchyNode {
   std::vector<DifferentialPoint> dps; // relative to the hierarchy's origin
   std::uint32_t patch_id = 0;         // the node's first patch (0 for DP sets)
   std::uint32_t parent = k_no_parent; // index into the previous (coarser) level's nodes
-  float geometric_error = 0.0f;       // model units; never below a child's
+  // Model units; never below a child's: the selection's error, the larger of
+  // the deviation and shading_error_length (then the children's).
+  float geometric_error = 0.0f;
+  float deviation = 0.0f;    // model units: the largest dp_geometric_error of its DPs
+  float normal_error = 0.0f; // radians: RMS shading_normal_error over its check points (0: not measured)
 };
 
 struct HierarchyLevel {
@@ -80,6 +88,21 @@ struct Hierarchy {
 // the rectangle x 1.25 (coverage.hpp's height_bound without its epsilon
 // floor). epsilon is unused (the widths already reflect it); kept for callers.
 float dp_geometric_error(const DifferentialPoint& dp, double epsilon);
+
+// How far the shading normal of `dp` at the point it covers strays from the
+// surface's there, radians in [0, pi]: the angle between model_normal() at
+// y's projection on the DP's tangent plane and y.normal (a true normal).
+float shading_normal_error(const DifferentialPoint& dp, const SurfaceSample& y);
+
+// The shading error as a length, for the selection's pixel threshold: the
+// RMS of the DPs' larger half-widths when normal_error exceeds
+// params.normal_error_reference, else 0 (and 0 when that is 0). So a node
+// whose DPs shade that far off the surface is refined while its DPs'
+// half-widths project over the threshold. A step, not a weight: a coarse
+// level's DPs under a pixel shade badly too (the teapot's 60-pixel view:
+// 23.7 dB at level 2, 41.0 at the finest), but only the finest level draws
+// that view better, at many times the bytes the far view may cost.
+float shading_error_length(std::span<const DifferentialPoint> dps, float normal_error, const HierarchyParams& params);
 
 // The number of levels build_patch_hierarchy builds for a finest grid:
 // params.levels, or when 0, 1 + floor(log(grid / min_grid) / log(delta_factor))

@@ -49,6 +49,9 @@ struct BuiltStore {
   // A hierarchy: its levels' DP counts, coarse to fine; sampling and
   // simplification run node by node, timed together as seconds_simplify.
   std::vector<std::uint64_t> level_dps;
+  // Per level, coarse to fine: its nodes' shading errors (HierarchyNode::
+  // normal_error), RMS weighted by DPs, in degrees; 0 where not measured.
+  std::vector<double> level_normal_error_degrees;
 };
 
 // Fails with the failing stage's error (sampling, simplification or encoding).

@@ -79,6 +79,23 @@ inline constexpr std::size_t k_raw_dp_bytes = 62;
 // decoders recompute widths instead of storing them.
 float half_width(float curvature, double epsilon, double delta);
 
+// The shading normal of a DP at tangent-plane coordinates (u, v), model
+// units, in world directions (its frame): docs/dp-method.md section 5's
+// normal model n = e_z - A(kappa_p(t) d) (k_u u e_x + k_v v e_y), unit, the
+// analytic form of what the renderer's normal maps hold (its shader: a DP
+// turning by under a microradian across its rectangle is flat, normal e_z;
+// rho = k_v / k_u clamped to [-1, 1]). Any finite (u, v), inside the
+// rectangle or not.
+glm::vec3 model_normal(const DifferentialPoint& dp, float u, float v);
+
+// A(x) = arcsin(x) / x, x clamped to the arcsin domain [-1, 1] (series near 0;
+// dp-method.md section 12).
+double arcsin_ratio(double x);
+
+// The same model in map coordinates: U = k_u u, V = k_u v, rho = k_v / k_u,
+// in the DP's local frame (x along dir_u, z the normal); (0, 0, 1) at U = V = 0.
+glm::dvec3 map_normal(double U, double V, double rho);
+
 // True when every float of the DP is finite.
 bool is_finite(const DifferentialPoint& dp);
 

@@ -27,8 +27,11 @@
 // together cover the same region at the next, finer level (refinement by
 // replacement), so any cut of the tree (a set of nodes with exactly one node
 // on every root-to-leaf path) covers the surface, and each level taken whole
-// does. geometric_error bounds how far the node's DPs stand from the
-// surface, in model units, and never grows from a node to its children.
+// does. geometric_error is the node's error for the selection, in model
+// units: at least how far the node's DPs stand from the surface, and, in
+// stores built with a shading reference (hierarchy.hpp, HierarchyParams::
+// normal_error_reference), at least their half-width where their shading
+// normals stray from the surface's; it never grows from a node to its children.
 // A node's epsilon and delta are those its DPs were made with (coarser levels
 // use larger ones); decoders recompute the rectangle widths with them.
 // 1.0 to 1.2 stores read as one level: every chunk a root and a leaf, with
@@ -138,7 +141,7 @@ struct ChunkInfo {
   std::uint16_t child_count = 0;
   std::uint32_t first_child = 0;        // table index of the first child; 0 without children
   std::uint32_t parent = k_no_parent;   // table index of the parent node
-  float geometric_error = 0.0f;         // model units, >= 0, finite
+  float geometric_error = 0.0f;         // model units, >= 0, finite (the selection's error, above)
   // The node's epsilon and delta (0: the header's, filled in on write and read).
   double epsilon = 0.0, delta = 0.0;
 };
