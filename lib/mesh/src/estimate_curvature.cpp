@@ -23,15 +23,16 @@ using mesh_detail::Neighbour;
 
 constexpr std::size_t k_spacing_rank = 8;
 
-// Points the spacing's median is taken over: its relative standard error is
-// about 1.25 CV / sqrt(2000), under 1% for the spread of 8th-neighbour
-// distances on meshes and scans, while a query at every point of a set of
-// 13,511 (urban.las) was half of the estimator's instructions.
-constexpr std::size_t k_spacing_samples = 2000;
+// Points the spacing's median is taken over: a tenth of the set, 500 to 2,000.
+// Its relative standard error is about 1.25 CV / sqrt(count), 1.5% at 500 for
+// the spread of 8th-neighbour distances on meshes and scans (the radius is
+// chosen to a tenth of that), while a k-nearest query at every point was half
+// of a small scan's instructions (urban.las, kitten.xyz).
+std::size_t spacing_samples(std::size_t n) { return std::clamp<std::size_t>(n / 10, 500, 2000); }
 
 // On `threads` threads (the result does not depend on it): one slot per sampled point.
 double spacing_with(const std::vector<glm::dvec3>& points, const mesh_detail::PointIndex& index, int threads) {
-  const std::size_t stride = std::max<std::size_t>(1, points.size() / k_spacing_samples);
+  const std::size_t stride = std::max<std::size_t>(1, points.size() / spacing_samples(points.size()));
   const std::size_t count = (points.size() + stride - 1) / stride;
   std::vector<double> slot(count, -1.0);
   mesh_detail::parallel_for(count, threads, [&](std::size_t k) {
