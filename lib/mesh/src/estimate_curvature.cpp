@@ -107,17 +107,17 @@ public:
   double of(std::size_t k, std::size_t end, std::vector<Neighbour>& nb) {
     const glm::dvec3& p = s_.points[k];
     if (k >= run_end_) start(k, end);
-    if (run_end_ == k + 1 && run_start_ == k) {
+    if (run_end_ - run_start_ == 1) {
       s_.fit_index.within(p, s_.radius, nb);
     } else {
       // Every candidate written, the count advanced by those inside: no branch to mispredict.
       const double r2 = s_.radius * s_.radius;
-      nb.resize(index_.size());
+      nb.resize(candidates_.size());
       std::size_t m = 0;
-      for (std::size_t c = 0; c < index_.size(); ++c) {
+      for (std::size_t c = 0; c < candidates_.size(); ++c) {
         const glm::dvec3 d = position_[c] - p;
         const double d2 = glm::dot(d, d);
-        nb[m] = {index_[c], d2};
+        nb[m] = {candidates_[c].index, d2};
         m += d2 < r2 ? 1 : 0;
       }
       nb.resize(m);
@@ -140,20 +140,18 @@ private:
       g2 = std::max(g2, d2);
     }
     run_start_ = k, run_end_ = j;
+    if (j == k + 1) return;
     // The margin keeps a point at distance just under the radius from a run's
     // member inside the wider query despite rounding.
-    if (j == k + 1) return;
     s_.fit_index.within(p, (s_.radius + std::sqrt(g2)) * (1 + 1e-9), candidates_);
-    index_.resize(candidates_.size()), position_.resize(candidates_.size());
-    for (std::size_t c = 0; c < candidates_.size(); ++c)
-      index_[c] = candidates_[c].index, position_[c] = s_.fit_points[candidates_[c].index];
+    position_.resize(candidates_.size());
+    for (std::size_t c = 0; c < candidates_.size(); ++c) position_[c] = s_.fit_points[candidates_[c].index];
   }
 
   const Setup& s_;
   std::size_t run_start_ = 0, run_end_ = 0;
-  std::vector<Neighbour> candidates_;
-  std::vector<std::uint32_t> index_;  // the run's candidates, laid out for the members' scans
-  std::vector<glm::dvec3> position_;
+  std::vector<Neighbour> candidates_;  // the run's wider query
+  std::vector<glm::dvec3> position_;   // candidate c's point, laid out for the members' scans
 };
 
 // Cosine of the largest turn between a fit's axis and its normal for which

@@ -1,11 +1,11 @@
 // Normal orientation by propagation over a (near) minimum spanning tree (Hoppe et al.
-// 1992): the k-nearest graph is built on every thread, the tree grown on one.
+// 1992): the graph's rows come from the fits' neighbourhoods (nearest_row), the
+// tree is grown on one thread.
 #include "initial_normals.hpp"
 
 #include <glm/geometric.hpp>
 
 #include <algorithm>
-#include <numeric>
 
 namespace dp::mesh_detail {
 namespace {

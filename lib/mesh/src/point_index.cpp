@@ -35,22 +35,6 @@ std::uint64_t spread(std::uint64_t v) {
   return v;
 }
 
-// nanoflann's result-set interface, appending straight to the caller's
-// Neighbour buffer (no intermediate vector of pairs to copy from).
-// ids (null: the identity) maps a part's indices to the set's.
-struct WithinSet {
-  double radius2;
-  std::vector<Neighbour>& out;
-  const std::uint32_t* ids;
-  std::size_t size() const { return out.size(); }
-  bool full() const { return true; }
-  bool addPoint(double d2, std::uint32_t i) {
-    if (d2 < radius2) out.push_back({ids ? ids[i] : i, d2});
-    return true;
-  }
-  double worstDist() const { return radius2; }
-};
-
 } // namespace
 
 std::vector<std::uint32_t> locality_order(const std::vector<glm::dvec3>& points) {
@@ -96,6 +80,22 @@ struct Part {
     const glm::dvec3 d = glm::max(glm::max(lo - p, p - hi), glm::dvec3(0.0));
     return glm::dot(d, d);
   }
+};
+
+// nanoflann's result-set interface, appending straight to the caller's
+// Neighbour buffer (no intermediate vector of pairs to copy from), in the
+// set's indices.
+struct WithinSet {
+  double radius2;
+  std::vector<Neighbour>& out;
+  const Part& part;
+  std::size_t size() const { return out.size(); }
+  bool full() const { return true; }
+  bool addPoint(double d2, std::uint32_t i) {
+    if (d2 < radius2) out.push_back({part.id(i), d2});
+    return true;
+  }
+  double worstDist() const { return radius2; }
 };
 
 // ids split at the median along the longest side of their bounds (ties by
@@ -163,7 +163,7 @@ void PointIndex::within(const glm::dvec3& p, double radius, std::vector<Neighbou
   out.clear();
   for (const Part& part : impl_->parts) {
     if (!(part.distance2_to(p) < radius * radius)) continue;
-    WithinSet set{radius * radius, out, part.ids.empty() ? nullptr : part.ids.data()};
+    WithinSet set{radius * radius, out, part};
     part.tree->findNeighbors(set, q, nanoflann::SearchParams(32, 0.0f, false));
   }
 }
